@@ -1,0 +1,43 @@
+# uamdac — `make help` lists the targets. Every target builds the virtual environment first.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.installed
+
+.DEFAULT_GOAL := help
+
+$(STAMP): pyproject.toml
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+.PHONY: help install run test test-fast lint format bench clean
+
+help: ## list the targets
+	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
+
+install: $(STAMP) ## create .venv and install uamdac with its dev tools
+
+run: $(STAMP) ## one run of the default day: four policies, tables and figures under outputs/
+	$(PY) -m uamdac $(ARGS)
+
+test: $(STAMP) ## the whole test suite (slow tests included, as in CI)
+	$(PY) -m pytest
+
+test-fast: $(STAMP) ## the test suite without the tests marked slow
+	$(PY) -m pytest -m "not slow"
+
+lint: $(STAMP) ## ruff lint and format check
+	$(VENV)/bin/ruff check uamdac tests benchmarks
+	$(VENV)/bin/ruff format --check uamdac tests benchmarks
+
+format: $(STAMP) ## apply ruff's formatting and safe fixes
+	$(VENV)/bin/ruff format uamdac tests benchmarks
+	$(VENV)/bin/ruff check --fix uamdac tests benchmarks
+
+bench: $(STAMP) ## benchmarks: medians and ratios measured in one run
+	$(PY) -m benchmarks $(ARGS)
+
+clean: ## remove outputs and caches (keeps .venv)
+	rm -rf outputs .pytest_cache .ruff_cache

@@ -1,0 +1,46 @@
+# uamdac primary config: the defaults list only composes the structured configs of
+# uamdac/config.py (where every default value and its meaning lives).
+defaults:
+  - uamdac_schema
+  - demand: profile
+  - corridor: cc_sv
+  - policy: default
+  - solver: highs
+  - evaluate: default
+  - _self_
+
+hydra:
+  run:
+    dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
+  sweep:
+    dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
+    subdir: ${hydra.job.num}
+  job_logging:
+    formatters:
+      simple:
+        format: "[%(asctime)s] %(message)s"
+        datefmt: "%H:%M:%S"
+  help:
+    app_name: uamdac
+    header: |
+      uamdac: dynamic lane allocation in urban-air-mobility corridors.
+      Scores the dynamic MILP and the baselines on one day of airspace demand and writes
+      demand.parquet, schedule.parquet, metrics.parquet and figures into the run folder.
+    footer: |
+      Examples:
+        python -m uamdac                                    # the default day, four policies
+        python -m uamdac corridor.lanes=8 corridor.tau=3 corridor.capacity=6
+        python -m uamdac policy.c_s=0.5 policy.names=[dynamic,greedy]
+        python -m uamdac demand=series demand.path=my_demand.csv
+        python -m uamdac corridor=pair                      # a two-corridor set
+        python -m uamdac --cfg job                          # print the resolved config
+      Keys and their meaning: README.md, section "Configuration".
+    template: |
+      ${hydra.help.header}
+      Usage: python -m uamdac [GROUP=OPTION] [KEY=VALUE ...]
+
+      Config groups (GROUP=OPTION):
+      $APP_CONFIG_GROUPS
+      Any key of the resolved config (python -m uamdac --cfg job) can be set as KEY=VALUE.
+
+      ${hydra.help.footer}

@@ -1,0 +1,93 @@
+"""Every config group composes; every bad value is a one-line error naming its key."""
+
+from __future__ import annotations
+
+import pytest
+from conftest import CONF, compose_cfg
+from hydra import initialize_config_dir
+from hydra.core.global_hydra import GlobalHydra
+from hydra.errors import ConfigCompositionException
+
+from uamdac.app import typed_config
+from uamdac.config import Config, CorridorConfig, ProfileDemandConfig
+from uamdac.errors import ConfigError
+
+GROUPS = ("demand", "corridor", "policy", "solver", "evaluate")
+
+
+def group_options() -> list[tuple[str, str]]:
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        loader = GlobalHydra.instance().config_loader()
+        return [(g, o) for g in GROUPS for o in loader.get_group_options(g)]
+
+
+@pytest.mark.parametrize(("group", "option"), group_options())
+def test_every_group_option_composes_and_validates(group, option, tmp_path):
+    overrides = [f"{group}={option}"]
+    if (group, option) == ("demand", "series"):
+        overrides.append(f"demand.path={tmp_path / 'd.csv'}")
+    config = typed_config(compose_cfg(overrides))
+    assert isinstance(config, Config)
+
+
+def test_the_defaults_are_the_papers():
+    config = typed_config(compose_cfg())
+    assert isinstance(config.demand, ProfileDemandConfig)
+    assert isinstance(config.corridor, CorridorConfig)
+    assert (config.corridor.lanes, config.corridor.capacity, config.corridor.tau) == (6, 6, 2)
+    assert (config.policy.c_u, config.policy.c_s, config.policy.c_w) == (1.0, 0.1, 0.01)
+    assert config.slots == 120
+    assert config.corridor.y0 == [0, 0] and config.corridor.history == []
+
+
+def test_lane_keys_reach_every_corridor_of_the_set():
+    from uamdac.corridors import build_corridors
+
+    config = typed_config(compose_cfg(["corridor=pair", "corridor.lanes=8", "corridor.tau=3"]))
+    first, second = build_corridors(config.corridor)
+    assert (first.lanes, first.tau, first.capacity) == (8, 3, 6)
+    assert (second.lanes, second.tau) == (4, 1)  # its own overrides win
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["corridor.lanes=0"], r"^corridor.lanes: must be an integer >= 1, got 0$"),
+        (["corridor.capacity=0"], r"^corridor.capacity: must be an integer >= 1"),
+        (["corridor.tau=-1"], r"^corridor.tau: must be in \[0, 119\]"),
+        (["corridor.tau=120"], r"^corridor.tau: must be in \[0, 119\] \(T=120\), got 120"),
+        (["policy.c_u=-1"], r"^policy.c_u: weights must be >= 0"),
+        (["policy.c_s=-0.1"], r"^policy.c_s: weights must be >= 0"),
+        (["policy.c_w=-1"], r"^policy.c_w: weights must be >= 0"),
+        (["corridor.y0=[4,3]"], r"^corridor.y0: \[4, 3\] puts more than L=6 lanes in use"),
+        (["corridor.y0=[7,0]"], r"^corridor.y0: "),
+        (["corridor.history=[3]", "corridor.y0=[3,2]"], r"^corridor.history: y0 \[3, 2\] plus"),
+        (["policy.names=[dynamic,best]"], r"^policy.names: unknown policy 'best'"),
+        (["policy.fixed_asymmetric.blocks.0.forward=6"],
+         r"^policy.fixed_asymmetric.blocks\[0\]: forward=6 \+ reverse=1 exceeds"),
+        (["policy.fixed_asymmetric.reference_lanes=null", "corridor.lanes=4"],
+         r"^policy.fixed_asymmetric.blocks\[0\]: forward=5 \+ reverse=1 exceeds L=4"),
+        (["policy.fixed_asymmetric.blocks.1.start=13:00"],
+         r"^policy.fixed_asymmetric.blocks\[1\].start: 13:00 does not meet"),
+        (["policy.fixed_asymmetric.blocks.2.end=23:00"],
+         r"^policy.fixed_asymmetric.blocks\[2\].end: 23:00 leaves a gap"),
+        (["policy.fixed_asymmetric.blocks.0.start=05:00"],
+         r"^policy.fixed_asymmetric.blocks\[0\].start: 05:00 leaves a gap"),
+        (["horizon.slot_minutes=7"], r"^horizon.slot_minutes: 7 does not divide"),
+        (["horizon.end=03:00"], r"^horizon.end: must be after"),
+        (["solver.time_limit_seconds=0"], r"^solver.time_limit_seconds: must be > 0"),
+        (["demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
+        (["demand=series"], r"^demand.path: .*missing mandatory value"),
+    ],
+)  # fmt: skip
+def test_bad_values_are_one_line_errors_naming_the_key(overrides, message):
+    with pytest.raises(ConfigError, match=message) as err:
+        typed_config(compose_cfg(overrides))
+    assert "\n" not in str(err.value)
+
+
+def test_a_typo_or_wrong_type_fails_at_composition():
+    with pytest.raises(ConfigCompositionException):
+        compose_cfg(["corridor.lane=3"])
+    with pytest.raises(ConfigCompositionException):
+        compose_cfg(["corridor.lanes=2.5"])

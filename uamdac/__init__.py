@@ -1,0 +1,3 @@
+"""uamdac: dynamic lane allocation in urban-air-mobility corridors."""
+
+__version__ = "0.1.0"

@@ -1,0 +1,159 @@
+"""``demand=series``: read an airspace-demand table straight into F.
+
+Columns: ``corridor`` (optional when the set has one corridor), ``direction``, ``slot``
+(0-based) or ``time`` (HH:MM, floored to the slot containing it), ``aircraft``. A direction is
+written ``A->B`` or ``B-bound``. Rows falling in the same slot are summed; slots without a row
+carry no demand. Rows are numbered from 1 (the first data row) in error messages.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from uamdac.config import SeriesDemandConfig
+from uamdac.corridors import Corridor, Horizon
+from uamdac.demand import AirspaceDemand
+from uamdac.errors import DemandError
+
+REQUIRED = ("direction", "aircraft")
+
+
+def read_table(path: Path, key: str = "demand.path") -> pd.DataFrame:
+    """Read a CSV or parquet file, with a one-line error for a missing or unreadable file."""
+    if not path.is_file():
+        raise DemandError(f"{key}: file not found: {path}")
+    suffix = path.suffix.lower()
+    try:
+        if suffix == ".parquet":
+            return pd.read_parquet(path)
+        if suffix in (".csv", ".txt"):
+            return pd.read_csv(path, skipinitialspace=True)
+    except Exception as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise DemandError(f"{key}: cannot read {path}: {reason}") from None
+    raise DemandError(f"{key}: {path} is neither .csv nor .parquet")
+
+
+def _show(value: object) -> str:
+    """A cell as a user wrote it: strings quoted, numbers plain."""
+    if isinstance(value, str):
+        return repr(value)
+    return str(value.item() if isinstance(value, np.generic) else value)
+
+
+def _first_bad(mask: np.ndarray) -> int:
+    """1-based row number of the first True in ``mask``."""
+    return int(np.flatnonzero(mask)[0]) + 1
+
+
+def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
+    """The slot of every row, from ``slot`` or from clock ``time``."""
+    if "slot" in table.columns:
+        raw = pd.to_numeric(table["slot"], errors="coerce").to_numpy(float)
+        bad = ~np.isfinite(raw) | (raw != np.round(raw))
+        if bad.any():
+            row = _first_bad(bad)
+            value = _show(table["slot"].iloc[row - 1])
+            raise DemandError(f"{path} row {row}: slot must be an integer, got {value}")
+        slots = raw.astype(np.int64)
+        outside = (slots < 0) | (slots >= horizon.slots)
+        if outside.any():
+            row = _first_bad(outside)
+            raise DemandError(
+                f"{path} row {row}: slot {slots[row - 1]} outside the horizon "
+                f"[0, {horizon.slots - 1}]"
+            )
+        return slots
+    text = table["time"].astype(str).str.strip()
+    parts = text.str.extract(r"^(\d{1,2}):(\d{2})(?::\d{2})?$")
+    bad = parts.isna().any(axis=1).to_numpy()
+    if bad.any():
+        row = _first_bad(bad)
+        raise DemandError(f"{path} row {row}: time must be HH:MM, got {text.iloc[row - 1]!r}")
+    minutes = parts[0].astype(int).to_numpy() * 60 + parts[1].astype(int).to_numpy()
+    slots = horizon.slot_of_minute(minutes)
+    outside = (slots < 0) | (slots >= horizon.slots)
+    if outside.any():
+        row = _first_bad(outside)
+        start, end = horizon.clock(0), horizon.clock(horizon.slots)
+        raise DemandError(
+            f"{path} row {row}: time {text.iloc[row - 1]} outside the horizon {start}-{end}"
+        )
+    return slots
+
+
+def load(
+    demand: SeriesDemandConfig, horizon: Horizon, corridors: tuple[Corridor, ...]
+) -> AirspaceDemand:
+    """Validate the file row by row and accumulate it into F."""
+    path = Path(demand.path)
+    table = read_table(path)
+    table.columns = [str(c).strip().lower() for c in table.columns]
+    for column in REQUIRED:
+        if column not in table.columns:
+            raise DemandError(
+                f"{path}: missing column {column!r} "
+                "(needs corridor, direction, slot or time, aircraft)"
+            )
+    if "slot" not in table.columns and "time" not in table.columns:
+        raise DemandError(f"{path}: missing column 'slot' (or 'time' as HH:MM)")
+    if "corridor" not in table.columns:
+        if len(corridors) > 1:
+            raise DemandError(
+                f"{path}: missing column 'corridor' (the corridor set has {len(corridors)})"
+            )
+        table["corridor"] = corridors[0].name
+    if table.empty:
+        raise DemandError(f"{path}: no rows")
+
+    aircraft = pd.to_numeric(table["aircraft"], errors="coerce").to_numpy(float)
+    bad = ~np.isfinite(aircraft) | (aircraft < 0) | (aircraft != np.round(aircraft))
+    if bad.any():
+        row = _first_bad(bad)
+        raise DemandError(
+            f"{path} row {row}: aircraft must be a non-negative integer, "
+            f"got {_show(table['aircraft'].iloc[row - 1])}"
+        )
+    slots = _slots(table, horizon, path)
+
+    by_name = {corridor.name: corridor for corridor in corridors}
+    corridor_names = table["corridor"].astype(str).str.strip().to_numpy()
+    unknown = ~np.isin(corridor_names, list(by_name))
+    if unknown.any():
+        row = _first_bad(unknown)
+        raise DemandError(
+            f"{path} row {row}: unknown corridor {corridor_names[row - 1]!r}; "
+            f"the corridor set is {', '.join(by_name)}"
+        )
+
+    directions = table["direction"].astype(str).str.strip().to_numpy()
+    index = np.full(len(table), -1)
+    for corridor in corridors:
+        labels = {
+            corridor.directions[0]: 0,
+            f"{corridor.b}-bound": 0,
+            corridor.directions[1]: 1,
+            f"{corridor.a}-bound": 1,
+        }
+        mine = corridor_names == corridor.name
+        for label, d in labels.items():
+            index[mine & (directions == label)] = d
+    if (index < 0).any():
+        row = _first_bad(index < 0)
+        corridor = by_name[corridor_names[row - 1]]
+        raise DemandError(
+            f"{path} row {row}: unknown direction {directions[row - 1]!r} for corridor "
+            f"{corridor.name}; expected {corridor.directions[0]}, {corridor.directions[1]}, "
+            f"{corridor.b}-bound or {corridor.a}-bound"
+        )
+
+    F = {}
+    for corridor in corridors:
+        mine = corridor_names == corridor.name
+        grid = np.zeros((2, horizon.slots), np.int64)
+        np.add.at(grid, (index[mine], slots[mine]), aircraft[mine].astype(np.int64))
+        F[corridor.name] = grid
+    return AirspaceDemand(F=F, source="series")

@@ -1,0 +1,17 @@
+"""The one exception type a user ever sees: a one-line message naming the key, file or value."""
+
+
+class UamdacError(Exception):
+    """Bad input or an unusable solve; the message is shown to the user as a single line."""
+
+
+class ConfigError(UamdacError):
+    """A config value outside its allowed range (the message starts with the key)."""
+
+
+class DemandError(UamdacError):
+    """A demand source that cannot be read or fails validation (the message names the file)."""
+
+
+class SolveError(UamdacError):
+    """A solve that returned no usable schedule (no incumbent, solver failure)."""

@@ -1,0 +1,123 @@
+"""Figures. The only module that imports matplotlib/seaborn; every figure is drawn from the
+tidy tables alone, and saved atomically (temporary file, then rename)."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+
+from uamdac.pipeline import Tables
+
+TITLES = {
+    "dynamic": "Dynamic (MILP)",
+    "fixed_split": "Fixed 50/50",
+    "fixed_asymmetric": "Fixed asymmetric",
+    "greedy": "Greedy reactive",
+}
+
+
+def save(fig: plt.Figure, path: Path) -> Path:
+    """Save a figure atomically and close it."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    fig.savefig(tmp, dpi=130, bbox_inches="tight")
+    plt.close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def clock_hours(frame: pd.DataFrame) -> np.ndarray:
+    """Decimal clock hours of each row's slot start."""
+    hours, minutes = frame["time"].str.split(":", expand=True).astype(int).T.to_numpy()
+    return hours + minutes / 60.0
+
+
+def _hour_axis(ax: plt.Axes) -> None:
+    ax.set_xticks(range(4, 25, 2))
+    ax.set_xlim(4, 24)
+    ax.set_xlabel("time of day (h)")
+
+
+def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Allocated capacity K·y (solid steps) against demand F (dashed) per policy (paper Fig. 6)."""
+    rows = schedule[schedule["corridor"] == corridor]
+    policies = list(dict.fromkeys(rows["policy"]))
+    directions = list(dict.fromkeys(rows["direction"]))
+    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    ncols = 2 if len(policies) > 1 else 1
+    nrows = int(np.ceil(len(policies) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    slot_hours = None
+    for ax, policy in zip(axes.flat, policies, strict=False):
+        for direction in directions:
+            part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
+            hours = clock_hours(part)
+            slot_hours = hours[1] - hours[0] if len(hours) > 1 else 1 / 6
+            edges = np.append(hours, hours[-1] + slot_hours)
+            colour = palette[direction]
+            ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
+            ax.stairs(
+                part["demand"], edges, color=colour, lw=1.0, ls="--", label=f"demand {direction}"
+            )
+        ax.set_title(TITLES.get(policy, policy))
+        ax.set_ylabel("aircraft / slot")
+        _hour_axis(ax)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(policies) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(
+        handles, labels, loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, -0.04)
+    )
+    fig.suptitle(f"Allocated capacity against demand, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
+    """Shortfall, waste, deactivations and mean utilization per policy (paper Fig. 7)."""
+    panels = [
+        ("shortfall", "shortfall (aircraft)"),
+        ("waste", "wasted capacity (aircraft-slots)"),
+        ("deactivations", "deactivations"),
+        ("mean_utilization", "mean utilization (%)"),
+    ]
+    data = summary.assign(
+        label=summary["policy"].map(lambda p: TITLES.get(p, p)),
+        mean_utilization=100 * summary["mean_utilization"],
+    )
+    colours = sns.color_palette("deep", len(data))
+    fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
+    for ax, (column, title) in zip(axes, panels, strict=True):
+        bars = ax.bar(data["label"], data[column], color=colours)
+        ax.bar_label(bars, fmt="%.0f", fontsize=8)
+        ax.set_title(title, fontsize=10)
+        ax.tick_params(axis="x", rotation=30, labelsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    fig.suptitle("Policy comparison on the same demand")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
+    """The per-run figures: capacity against demand per corridor, and the comparison bars."""
+    corridors = list(dict.fromkeys(tables.schedule["corridor"]))
+    written = []
+    for corridor in corridors:
+        suffix = "" if len(corridors) == 1 else f"_{corridor}"
+        written.append(
+            capacity_vs_demand(
+                tables.schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png"
+            )
+        )
+    written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
+    return written

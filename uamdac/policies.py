@@ -1,0 +1,140 @@
+"""Policies: each turns the demand F of a corridor into a lane schedule y of shape (2, T).
+
+``dynamic`` is the MILP (perfect foresight over the horizon); the three baselines are the
+paper's: ``fixed_split``, ``fixed_asymmetric`` and ``greedy``. Baselines are flush-blind by
+design; the common evaluator reports where they break constraint (2).
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uamdac.config import Config, FixedAsymmetricConfig, parse_clock
+from uamdac.corridors import Corridor, Horizon
+from uamdac.model import CorridorSolution, HighsBackend, SolveResult, Weights
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class PolicyOutcome:
+    """One policy's schedule for every corridor, with the solves behind it (if any)."""
+
+    policy: str
+    y: dict[str, np.ndarray]
+    solves: dict[str, SolveResult] = field(default_factory=dict)
+
+
+def fixed_split(F: np.ndarray, corridor: Corridor) -> np.ndarray:
+    """floor(L/2) lanes each way in every slot."""
+    return np.full(F.shape, corridor.lanes // 2, dtype=np.int64)
+
+
+def block_lanes(blocks: FixedAsymmetricConfig, lanes: int) -> list[tuple[int, int, int, int]]:
+    """Each block as (start minute, end minute, forward lanes, reverse lanes) for L = ``lanes``.
+
+    With ``reference_lanes`` set, the block's (forward, reverse, idle) shares of the reference
+    are scaled to L by largest remainder (a tie goes to the larger share, then to forward), so
+    the sum never exceeds L and equals the reference split when L = reference_lanes."""
+    out = []
+    for block in blocks.blocks:
+        forward, reverse = block.forward, block.reverse
+        if blocks.reference_lanes is not None and blocks.reference_lanes != lanes:
+            ref = blocks.reference_lanes
+            shares = np.array([forward, reverse, ref - forward - reverse], float) * lanes / ref
+            counts = np.floor(shares).astype(int)
+            order = np.lexsort((-shares, -(shares - counts)))
+            counts[order[: lanes - counts.sum()]] += 1
+            forward, reverse = int(counts[0]), int(counts[1])
+        out.append(
+            (
+                parse_clock(block.start, "block.start"),
+                parse_clock(block.end, "block.end"),
+                forward,
+                reverse,
+            )
+        )
+    return out
+
+
+def fixed_asymmetric(
+    F: np.ndarray, corridor: Corridor, horizon: Horizon, blocks: FixedAsymmetricConfig
+) -> np.ndarray:
+    """The operator's time-of-day blocks; a slot takes the block containing its start."""
+    y = np.zeros(F.shape, dtype=np.int64)
+    start = horizon.start_minute + np.arange(horizon.slots) * horizon.slot_minutes
+    for begin, end, forward, reverse in block_lanes(blocks, corridor.lanes):
+        inside = (start >= begin) & (start < end)
+        y[0, inside] = forward
+        y[1, inside] = reverse
+    return y
+
+
+def greedy(F: np.ndarray, corridor: Corridor) -> np.ndarray:
+    """y_ij,t = round(L F_ij,t / (F_ij,t + F_ji,t)), the rest b→a; hold the previous slot (y0
+    before the first) when both directions are empty. Rounding is half up, so an even split
+    of an odd L leans a→b."""
+    y = np.zeros(F.shape, dtype=np.int64)
+    previous = np.asarray(corridor.y0, dtype=np.int64)
+    lanes = corridor.lanes
+    for t in range(F.shape[1]):
+        total = F[0, t] + F[1, t]
+        if total > 0:
+            forward = int(np.floor(lanes * F[0, t] / total + 0.5))
+            previous = np.array([forward, lanes - forward])
+        y[:, t] = previous
+    return y
+
+
+def dynamic(
+    F: dict[str, np.ndarray],
+    corridors: tuple[Corridor, ...],
+    backend: HighsBackend,
+    weights: Weights,
+    progress: Callable[[str], None] | None = None,
+) -> PolicyOutcome:
+    """The MILP, solved corridor by corridor (they share no constraint)."""
+    solutions: dict[str, CorridorSolution] = {}
+    for corridor in corridors:
+        solutions[corridor.name] = backend.solve(corridor, F[corridor.name], weights)
+        if progress is not None:
+            result = solutions[corridor.name].result
+            progress(
+                f"dynamic: corridor {corridor.name} {result.status}, Z={result.objective:.4g} "
+                f"in {result.build_seconds + result.solve_seconds:.2f}s"
+            )
+    return PolicyOutcome(
+        policy="dynamic",
+        y={name: sol.y for name, sol in solutions.items()},
+        solves={name: sol.result for name, sol in solutions.items()},
+    )
+
+
+def plan(
+    name: str,
+    F: dict[str, np.ndarray],
+    corridors: tuple[Corridor, ...],
+    horizon: Horizon,
+    config: Config,
+    backend: HighsBackend,
+) -> PolicyOutcome:
+    """Run one named policy over the corridor set."""
+    if name == "dynamic":
+        return dynamic(F, corridors, backend, weights_of(config), progress=log.info)
+    rules: dict[str, Callable[[np.ndarray, Corridor], np.ndarray]] = {
+        "fixed_split": fixed_split,
+        "fixed_asymmetric": lambda f, c: fixed_asymmetric(
+            f, c, horizon, config.policy.fixed_asymmetric
+        ),
+        "greedy": greedy,
+    }
+    return PolicyOutcome(policy=name, y={c.name: rules[name](F[c.name], c) for c in corridors})
+
+
+def weights_of(config: Config) -> Weights:
+    """The objective weights of a config."""
+    return Weights(config.policy.c_u, config.policy.c_s, config.policy.c_w)
