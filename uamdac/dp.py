@@ -1,0 +1,245 @@
+"""An exact forward dynamic program for one corridor's MILP, eqs. (1)-(3) and (5).
+
+Why it is exact. For a fixed lane schedule y the MILP's remaining variables have closed forms:
+(5) with C_u, C_w >= 0 makes s_t = max(0, F_t - K y_t) and w_t = max(0, K y_t - F_t) optimal,
+and (3) with C_s >= 0 makes v_t = max(0, y_{t-1} - y_t), a_t = max(0, y_t - y_{t-1}) optimal:
+deactivating and re-activating a lane of one direction in the same slot adds C_s and flush
+load in (2) and never buys anything. So the MILP is a shortest path over schedules whose only
+coupling between slots is y_{t-1} and, through (2), the lanes deactivated (both directions
+summed) in the last tau-1 slots.
+
+State after slot t: (y_ij,t, y_ji,t, d_t, d_{t-1}, ..., d_{t-tau+2}) with d_k = v_ij,k + v_ji,k,
+newest first (no d at all for tau <= 1). Constraint (2) at slot t bounds y_ij,t + y_ji,t plus
+every d in the state by L, so the states are exactly the non-negative integer tuples with sum
+<= L: C(L + tau + 1, tau + 1) of them for tau >= 1 (84 for the default L=6, tau=2). A decision
+is the next slot's pair (y_ij, y_ji) with y_ij + y_ji <= L: (L+1)(L+2)/2 of them (28 for L=6).
+An edge (state, decision) is feasible when (2) holds at the new slot; it costs C_s d, and the
+new slot's pair costs C_u s + C_w w in both directions, which depends on the target only.
+
+The edges depend on (L, tau) alone, so they are built once per pair and cached; a solve is then
+one gather + add + segmented minimum (``np.minimum.reduceat`` over edges sorted by target) per
+slot, and a backward pass that re-derives the argmin of the chosen target only.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from uamdac.corridors import Corridor
+from uamdac.errors import ConfigError, SolveError
+from uamdac.model import CorridorSolution, SolveResult, Weights
+
+DEFAULT_MAX_TRANSITIONS = 200_000
+"""Default bound on states x decisions (see :func:`transitions` and the README): above it a
+corridor goes to HiGHS under ``solver=auto`` and is refused under ``solver=dp``."""
+
+
+def transitions(lanes: int, tau: int) -> int:
+    """States x decisions of the DP for L = ``lanes`` and flush time ``tau``: the size of its
+    edge table and the measure of its cost per slot (the ``solver.max_transitions`` bound)."""
+    history = max(tau - 1, 0)
+    states = math.comb(lanes + history + 2, history + 2)
+    decisions = math.comb(lanes + 2, 2)
+    return states * decisions
+
+
+def bounded_tuples(width: int, total: int) -> np.ndarray:
+    """Every non-negative integer tuple of ``width`` entries with sum <= ``total``, in
+    lexicographic order, shape (count, width)."""
+    if width == 0:
+        return np.zeros((1, 0), dtype=np.int64)
+    parts = [
+        np.column_stack([np.full(len(rest), first), rest])
+        for first in range(total + 1)
+        for rest in [bounded_tuples(width - 1, total - first)]
+    ]
+    return np.concatenate(parts).astype(np.int64)
+
+
+def encode(tuples: np.ndarray, lanes: int) -> np.ndarray:
+    """Mixed-radix code of each row (entries in 0..L): ascending codes are lexicographic order."""
+    radix = (lanes + 1) ** np.arange(tuples.shape[1] - 1, -1, -1, dtype=np.int64)
+    return tuples @ radix
+
+
+@dataclass(frozen=True)
+class Transitions:
+    """The feasible edges of one (L, tau), grouped by target state."""
+
+    lanes: int
+    tau: int
+    states: np.ndarray
+    """(S, 2 + tau-1): y_ij, y_ji, then the deactivations of the last tau-1 slots, newest first;
+    lexicographic order."""
+    decisions: np.ndarray
+    """(D, 2): every pair (y_ij, y_ji) with y_ij + y_ji <= L, lexicographic order."""
+    state_pair: np.ndarray
+    """(S,): the decision index of each state's lane pair (its slot-cost column)."""
+    source: np.ndarray
+    """(E,): source state of each edge; edges are grouped by target state 0..S-1."""
+    deactivated: np.ndarray
+    """(E,): lanes the edge deactivates, both directions summed."""
+    starts: np.ndarray
+    """(S + 1,): edges ``starts[s]:starts[s+1]`` lead to state s."""
+
+    def index(self, tuples: np.ndarray) -> np.ndarray:
+        """State index of each row of ``tuples`` (every row must be a state)."""
+        return np.searchsorted(encode(self.states, self.lanes), encode(tuples, self.lanes))
+
+
+@lru_cache(maxsize=64)
+def transition_table(lanes: int, tau: int) -> Transitions:
+    """Build the DP's edges for (L, tau); cached, as they do not depend on F, K or the weights."""
+    history = max(tau - 1, 0)
+    states = bounded_tuples(2 + history, lanes)
+    decisions = bounded_tuples(2, lanes)
+    pair = states[:, :2]
+    # d[s, a]: lanes deactivated going from state s's pair to decision a, both directions
+    d = np.maximum(pair[:, None, :] - decisions[None, :, :], 0).sum(axis=2)
+    if tau >= 1:
+        # (2) at the new slot: new pair + d + the tau-1 earlier deactivations <= L
+        earlier = states[:, 2:].sum(axis=1)[:, None]
+        feasible = decisions.sum(axis=1)[None, :] + d + earlier <= lanes
+    else:
+        # tau = 0: the window of (2) is empty, a deactivated lane is free at once
+        feasible = np.ones_like(d, dtype=bool)
+    src, dec = np.nonzero(feasible)
+    d_edge = d[src, dec]
+    if history:
+        # the target remembers this d and drops the oldest of the source's tau-1 entries
+        target_tuples = np.column_stack([decisions[dec], d_edge, states[src, 2 : 1 + history]])
+    else:
+        target_tuples = decisions[dec]
+    target = np.searchsorted(encode(states, lanes), encode(target_tuples, lanes))
+    order = np.argsort(target, kind="stable")
+    counts = np.bincount(target, minlength=len(states))
+    # every state is the target of its own "hold" edge (same pair, d = 0, from a state with the
+    # same earlier entries), so no group is empty and reduceat never sees an empty segment
+    assert counts.min() >= 1
+    table = Transitions(
+        lanes=lanes,
+        tau=tau,
+        states=states,
+        decisions=decisions,
+        state_pair=np.searchsorted(encode(decisions, lanes), encode(pair, lanes)),
+        source=src[order],
+        deactivated=d_edge[order],
+        starts=np.concatenate([[0], np.cumsum(counts)]),
+    )
+    for array in (table.states, table.decisions, table.state_pair, table.source,
+                  table.deactivated, table.starts):  # fmt: skip
+        array.flags.writeable = False
+    return table
+
+
+def slot_costs(F: np.ndarray, capacity: int, decisions: np.ndarray, w: Weights) -> np.ndarray:
+    """(T, D): C_u s + C_w w of (5) summed over both directions, for every pair of lanes."""
+    supplied = capacity * decisions.T[:, None, :]  # (2, 1, D)
+    demand = np.asarray(F, dtype=np.float64)[:, :, None]  # (2, T, 1)
+    shortfall = np.maximum(demand - supplied, 0.0).sum(axis=0)
+    waste = np.maximum(supplied - demand, 0.0).sum(axis=0)
+    return w.c_u * shortfall + w.c_w * waste
+
+
+class DpBackend:
+    """Solve single-corridor MILPs exactly by the dynamic program above.
+
+    ``max_transitions`` bounds states x decisions (:func:`transitions`); a corridor above it is
+    refused with a :class:`ConfigError` naming ``solver.max_transitions``, because the DP's
+    memory and time grow with it (``solver=auto`` sends such corridors to HiGHS instead).
+    """
+
+    name = "dp"
+
+    def __init__(self, max_transitions: int = DEFAULT_MAX_TRANSITIONS):
+        self.max_transitions = max_transitions
+
+    def accepts(self, corridor: Corridor) -> bool:
+        """Whether the corridor's state space is within the bound."""
+        return transitions(corridor.lanes, corridor.tau) <= self.max_transitions
+
+    def solve(self, corridor: Corridor, F: np.ndarray, weights: Weights) -> CorridorSolution:
+        """The optimal schedule and objective (1); :class:`SolveError` if (2) cannot hold at
+        the first slot (the initial lanes and history leave no feasible schedule)."""
+        if not self.accepts(corridor):
+            raise ConfigError(
+                f"solver.max_transitions: corridor {corridor.name} (L={corridor.lanes}, "
+                f"tau={corridor.tau}) needs {transitions(corridor.lanes, corridor.tau)} DP "
+                f"transitions, above the bound {self.max_transitions}; raise the bound or use "
+                "solver=auto or solver=highs"
+            )
+        started = time.perf_counter()
+        table = transition_table(corridor.lanes, corridor.tau)
+        built = time.perf_counter()
+        y, objective = run_dp(table, corridor, np.asarray(F), weights)
+        solved = time.perf_counter()
+        result = SolveResult(
+            solver=self.name,
+            status="optimal",
+            termination="exact",
+            objective=objective,
+            bound=objective,
+            gap=0.0,
+            build_seconds=built - started,
+            solve_seconds=solved - built,
+        )
+        return CorridorSolution(corridor=corridor.name, y=y, result=result)
+
+
+def first_slot(table: Transitions, corridor: Corridor, cost: np.ndarray, w: Weights) -> np.ndarray:
+    """V_1 over the states: the first slot's edges leave the known initial state (y0 and the
+    history of (2)), which need not be a state of the table (e.g. a history over budget)."""
+    lanes, tau = table.lanes, table.tau
+    decisions = table.decisions
+    y0 = np.asarray(corridor.y0, dtype=np.int64)
+    history = corridor.flushing_history()[::-1]  # newest first, tau-1 entries
+    drop = np.maximum(y0[None, :] - decisions, 0)
+    d = drop.sum(axis=1)
+    feasible = (drop <= lanes).all(axis=1)  # the MILP's bound v <= L (only binds if y0 > L)
+    if tau >= 1:
+        feasible &= decisions.sum(axis=1) + d + history.sum() <= lanes
+    value = np.full(len(table.states), np.inf)
+    chosen = np.flatnonzero(feasible)
+    if chosen.size == 0:
+        raise SolveError(
+            f"corridor {corridor.name}: the MILP is infeasible (y0 {list(corridor.y0)} and the "
+            f"lanes still flushing {list(corridor.flushing_history())} exceed L={lanes} at the "
+            "first slot)"
+        )
+    parts = [decisions[chosen], d[chosen, None]] if tau >= 2 else [decisions[chosen]]
+    if tau >= 3:
+        parts.append(np.broadcast_to(history[: tau - 2], (chosen.size, tau - 2)))
+    targets = table.index(np.column_stack(parts))
+    value[targets] = w.c_s * d[chosen] + cost[0, chosen]
+    return value
+
+
+def run_dp(
+    table: Transitions, corridor: Corridor, F: np.ndarray, w: Weights
+) -> tuple[np.ndarray, float]:
+    """Forward pass V_t(state) = min cost of slots 1..t ending in it, then the backward pass."""
+    slots = F.shape[1]
+    cost = slot_costs(F, corridor.capacity, table.decisions, w)  # (T, D)
+    edge_cost = w.c_s * table.deactivated
+    values = np.empty((slots, len(table.states)))
+    values[0] = first_slot(table, corridor, cost, w)
+    for t in range(1, slots):
+        best = np.minimum.reduceat(values[t - 1][table.source] + edge_cost, table.starts[:-1])
+        values[t] = best + cost[t, table.state_pair]
+    state = int(np.argmin(values[-1]))
+    objective = float(values[-1, state])
+    path = np.empty(slots, dtype=np.int64)
+    path[-1] = state
+    for t in range(slots - 1, 0, -1):
+        edges = slice(table.starts[state], table.starts[state + 1])
+        # the same floating-point expression as the forward pass, so the argmin attains it
+        candidates = values[t - 1][table.source[edges]] + edge_cost[edges]
+        state = int(table.source[edges][np.argmin(candidates)])
+        path[t - 1] = state
+    y = table.states[path, :2].T.astype(np.int64)
+    return np.ascontiguousarray(y), objective
