@@ -216,6 +216,22 @@ def relative_gap(objective: float, bound: float) -> float:
     return diff / abs(objective) if objective != 0 else math.inf
 
 
+def persistent_highs() -> Highs:
+    """A persistent HiGHS that, on a re-solve, only pushes changed mutable parameters.
+
+    A cached instance is never restructured (only its mutable L, K, F, y0, v_hist and weights
+    change), so Pyomo's scans for added or removed components and its re-reading of every
+    constraint, variable and objective are pure overhead on each solve."""
+    opt = Highs()
+    updates = opt.config.auto_updates
+    for check in ("check_for_new_or_removed_constraints", "check_for_new_or_removed_vars",
+                  "check_for_new_or_removed_params", "check_for_new_objective",
+                  "update_constraints", "update_vars", "update_named_expressions",
+                  "update_objective"):  # fmt: skip
+        setattr(updates, check, False)
+    return opt
+
+
 class HighsBackend:
     """Solve single-corridor instances with HiGHS through Pyomo's persistent interface.
 
@@ -240,7 +256,7 @@ class HighsBackend:
         shape = (F.shape[1], corridor.tau)
         if shape not in self._cache:
             instance = MODEL.create_instance(instance_data([corridor], {corridor.name: F}, weights))
-            self._cache[shape] = (instance, Highs())
+            self._cache[shape] = (instance, persistent_highs())
             return self._cache[shape]
         instance, opt = self._cache[shape]
         self._load(instance, corridor, F, weights)
@@ -287,15 +303,11 @@ class HighsBackend:
                 TerminationCondition.provenInfeasible: "the MILP is infeasible",
             }.get(termination, f"HiGHS stopped with {termination.name}")
             raise SolveError(f"corridor {corridor.name}: {reason}")
-        results.solution_loader.load_vars()
         (e,) = list(instance.E)
-        y = np.array(
-            [
-                [round(pyo.value(instance.y[e, d, t + 1])) for t in range(F.shape[1])]
-                for d in DIRECTIONS
-            ],
-            dtype=np.int64,
-        )
+        lanes = [[instance.y[e, d, t + 1] for t in range(F.shape[1])] for d in DIRECTIONS]
+        # only y is needed: reading the other 3/5 of the columns back costs more than the rest
+        primal = results.solution_loader.get_vars([var for row in lanes for var in row])
+        y = np.array([[round(primal[var]) for var in row] for row in lanes], dtype=np.int64)
         objective = float(results.incumbent_objective)
         bound = float(results.objective_bound) if results.objective_bound is not None else objective
         status = "optimal" if results.solution_status == SolutionStatus.optimal else "feasible"
