@@ -5,7 +5,7 @@ defaults:
   - demand: profile
   - corridor: cc_sv
   - policy: default
-  - solver: highs
+  - solver: auto
   - evaluate: default
   - _self_
 

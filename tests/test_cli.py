@@ -72,7 +72,7 @@ def test_overrides_reach_the_model(tmp_path):
 def test_help_lists_groups_and_examples():
     proc = uamdac("--help")
     assert proc.returncode == 0
-    for text in ("demand: profile, series", "corridor:", "policy:", "solver: highs", "Examples"):
+    for text in ("demand: profile, series", "corridor:", "policy:", "solver: auto, dp, highs", "Examples"):
         assert text in proc.stdout
 
 

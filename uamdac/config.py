@@ -350,7 +350,29 @@ class PolicyConfig:
 
 
 @dataclass
-class HighsConfig:
+class ParallelSolveConfig:
+    """What every solver option shares: how independent corridors are spread over workers."""
+
+    workers: int = 2
+    """Worker processes (joblib) that solve corridors in parallel, HiGHS on one thread each;
+    1 keeps every solve in the run's own process."""
+    parallel_min_corridors: int = 64
+    """Fewest corridors in a run for which the workers are started: below it (and always for a
+    single corridor) solving stays in-process, because starting the workers costs more than
+    the solves it would share out (measured: README, "Performance")."""
+
+    def validate(self, key: str = "solver") -> None:
+        require(self.workers >= 1, f"{key}.workers", f"must be >= 1, got {self.workers}")
+        require(
+            self.parallel_min_corridors >= 2,
+            f"{key}.parallel_min_corridors",
+            f"must be >= 2 (one corridor is always solved in-process), "
+            f"got {self.parallel_min_corridors}",
+        )
+
+
+@dataclass
+class HighsConfig(ParallelSolveConfig):
     """``solver=highs``: the MILP through Pyomo's HiGHS interface."""
 
     name: ClassVar[str] = "highs"
@@ -359,9 +381,10 @@ class HighsConfig:
     mip_rel_gap: float = 0.0
     """Relative MIP gap at which HiGHS stops; 0 asks for a proven optimum."""
     threads: int = 1
-    """HiGHS threads per solve (sweeps already run one job per core)."""
+    """HiGHS threads per solve in-process (parallel workers always use one each)."""
 
     def validate(self, key: str = "solver") -> None:
+        super().validate(key)
         require(
             self.time_limit_seconds > 0,
             f"{key}.time_limit_seconds",
@@ -373,6 +396,34 @@ class HighsConfig:
             f"must be in [0, 1), got {self.mip_rel_gap}",
         )
         require(self.threads >= 1, f"{key}.threads", f"must be >= 1, got {self.threads}")
+
+
+@dataclass
+class DpConfig(ParallelSolveConfig):
+    """``solver=dp``: the exact dynamic program (``uamdac/dp.py``) for every corridor."""
+
+    name: ClassVar[str] = "dp"
+    max_transitions: int = 500_000
+    """Bound on the DP's states x decisions, C(L+tau+1, tau+1) * (L+1)(L+2)/2 for tau >= 1
+    (2,352 for L=6, tau=2; 528,528 for L=10, tau=5). Near it the DP takes about as long as
+    HiGHS on a corridor-day and its memory grows as T x states. Under ``dp`` a corridor above
+    it is an error; under ``auto`` it goes to HiGHS."""
+
+    def validate(self, key: str = "solver") -> None:
+        super().validate(key)
+        require(
+            self.max_transitions >= 1,
+            f"{key}.max_transitions",
+            f"must be an integer >= 1, got {self.max_transitions}",
+        )
+
+
+@dataclass
+class AutoConfig(HighsConfig, DpConfig):
+    """``solver=auto`` (the default): the DP for each corridor within ``max_transitions``,
+    HiGHS (with the ``highs`` settings) for the others."""
+
+    name: ClassVar[str] = "auto"
 
 
 # --------------------------------------------------------------------------- evaluate
@@ -456,4 +507,6 @@ def register_configs() -> None:
     cs.store(group="corridor", name="cc_sv", node=CorridorConfig)
     cs.store(group="policy", name="default", node=PolicyConfig)
     cs.store(group="solver", name="highs", node=HighsConfig)
+    cs.store(group="solver", name="dp", node=DpConfig)
+    cs.store(group="solver", name="auto", node=AutoConfig)
     cs.store(group="evaluate", name="default", node=EvaluateConfig)

@@ -30,13 +30,10 @@ from functools import lru_cache
 
 import numpy as np
 
+from uamdac.config import DpConfig
 from uamdac.corridors import Corridor
 from uamdac.errors import ConfigError, SolveError
 from uamdac.model import CorridorSolution, SolveResult, Weights
-
-DEFAULT_MAX_TRANSITIONS = 200_000
-"""Default bound on states x decisions (see :func:`transitions` and the README): above it a
-corridor goes to HiGHS under ``solver=auto`` and is refused under ``solver=dp``."""
 
 
 def transitions(lanes: int, tau: int) -> int:
@@ -156,8 +153,12 @@ class DpBackend:
 
     name = "dp"
 
-    def __init__(self, max_transitions: int = DEFAULT_MAX_TRANSITIONS):
+    def __init__(self, max_transitions: int = DpConfig.max_transitions):
         self.max_transitions = max_transitions
+
+    def for_worker(self) -> DpBackend:
+        """A copy for a worker process (the edge tables are cached per process)."""
+        return DpBackend(self.max_transitions)
 
     def accepts(self, corridor: Corridor) -> bool:
         """Whether the corridor's state space is within the bound."""

@@ -250,6 +250,11 @@ class HighsBackend:
         self.threads = threads
         self._cache: dict[tuple[int, int], tuple[pyo.ConcreteModel, Highs]] = {}
 
+    def for_worker(self) -> HighsBackend:
+        """A copy for a worker process: no cached instance (it does not pickle) and one HiGHS
+        thread, so parallel workers never oversubscribe the cores."""
+        return HighsBackend(self.time_limit_seconds, self.mip_rel_gap, threads=1)
+
     def _instance(
         self, corridor: Corridor, F: np.ndarray, weights: Weights
     ) -> tuple[pyo.ConcreteModel, Highs]:

@@ -16,12 +16,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from uamdac.config import Config, HighsConfig
+from uamdac.config import AutoConfig, Config, DpConfig, HighsConfig
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
+from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table
 from uamdac.model import HighsBackend
 from uamdac.policies import plan, weights_of
+from uamdac.solvers import AutoBackend, Backend
 
 log = logging.getLogger(__name__)
 
@@ -51,8 +53,16 @@ class Tables:
         }
 
 
-def make_backend(solver: Any) -> HighsBackend:
+def make_backend(solver: Any) -> Backend:
     """The MILP backend selected by the ``solver`` group."""
+    # AutoConfig is both a HighsConfig and a DpConfig, so it is matched first
+    if isinstance(solver, AutoConfig):
+        return AutoBackend(
+            DpBackend(solver.max_transitions),
+            HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads),
+        )
+    if isinstance(solver, DpConfig):
+        return DpBackend(solver.max_transitions)
     if isinstance(solver, HighsConfig):
         return HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads)
     raise TypeError(f"no backend for solver config {type(solver).__name__}")
@@ -79,7 +89,7 @@ def config_columns(config: Config) -> dict[str, Any]:
     return flat
 
 
-def run(config: Config, backend: HighsBackend | None = None) -> Tables:
+def run(config: Config, backend: Backend | None = None) -> Tables:
     """Score every configured policy on the same demand. Pure: writes nothing."""
     horizon, corridors = setup(config)
     demand = load_demand(config, horizon, corridors)

@@ -15,7 +15,8 @@ import numpy as np
 
 from uamdac.config import Config, FixedAsymmetricConfig, parse_clock
 from uamdac.corridors import Corridor, Horizon
-from uamdac.model import CorridorSolution, HighsBackend, SolveResult, Weights
+from uamdac.model import SolveResult, Weights
+from uamdac.solvers import Backend, solve_corridors
 
 log = logging.getLogger(__name__)
 
@@ -93,19 +94,21 @@ def greedy(F: np.ndarray, corridor: Corridor) -> np.ndarray:
 def dynamic(
     F: dict[str, np.ndarray],
     corridors: tuple[Corridor, ...],
-    backend: HighsBackend,
+    backend: Backend,
     weights: Weights,
     progress: Callable[[str], None] | None = None,
+    workers: int = 1,
+    parallel_min_corridors: int = 2,
 ) -> PolicyOutcome:
-    """The MILP, solved corridor by corridor (they share no constraint)."""
-    solutions: dict[str, CorridorSolution] = {}
-    for corridor in corridors:
-        solutions[corridor.name] = backend.solve(corridor, F[corridor.name], weights)
+    """The MILP, solved corridor by corridor (they share no constraint), on ``workers``
+    processes when the set has at least ``parallel_min_corridors`` corridors."""
+    solutions = solve_corridors(backend, corridors, F, weights, workers, parallel_min_corridors)
+    for name, solution in solutions.items():
         if progress is not None:
-            result = solutions[corridor.name].result
+            result = solution.result
             progress(
-                f"dynamic: corridor {corridor.name} {result.status}, Z={result.objective:.4g} "
-                f"in {result.build_seconds + result.solve_seconds:.2f}s"
+                f"dynamic: corridor {name} {result.solver} {result.status}, "
+                f"Z={result.objective:.4g} in {result.build_seconds + result.solve_seconds:.2f}s"
             )
     return PolicyOutcome(
         policy="dynamic",
@@ -120,11 +123,19 @@ def plan(
     corridors: tuple[Corridor, ...],
     horizon: Horizon,
     config: Config,
-    backend: HighsBackend,
+    backend: Backend,
 ) -> PolicyOutcome:
     """Run one named policy over the corridor set."""
     if name == "dynamic":
-        return dynamic(F, corridors, backend, weights_of(config), progress=log.info)
+        return dynamic(
+            F,
+            corridors,
+            backend,
+            weights_of(config),
+            progress=log.info,
+            workers=config.solver.workers,
+            parallel_min_corridors=config.solver.parallel_min_corridors,
+        )
     rules: dict[str, Callable[[np.ndarray, Corridor], np.ndarray]] = {
         "fixed_split": fixed_split,
         "fixed_asymmetric": lambda f, c: fixed_asymmetric(
