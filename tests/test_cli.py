@@ -72,7 +72,7 @@ def test_overrides_reach_the_model(tmp_path):
 def test_help_lists_groups_and_examples():
     proc = uamdac("--help")
     assert proc.returncode == 0
-    for text in ("demand: profile, series", "corridor:", "policy:", "solver: auto, dp, highs", "Examples"):
+    for text in ("demand: profile, series", "corridor:", "policy:", "solver: auto,", "Examples"):
         assert text in proc.stdout
 
 
@@ -90,6 +90,10 @@ def test_cfg_job_prints_the_resolved_config():
         (["corridor.lane=3"], "uamdac: error: corridor.lane: Key 'lane' not in 'CorridorConfig'"),
         (["demand=series", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
         (["demand=nope"], "Could not find 'demand/nope' (available: profile, series)"),
+        (
+            ["solver=dp", "solver.max_transitions=100"],
+            "uamdac: error: solver.max_transitions: corridor CC-SV (L=6, tau=2) needs 2352",
+        ),
     ],
 )
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):

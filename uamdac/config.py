@@ -356,18 +356,18 @@ class ParallelSolveConfig:
     workers: int = 2
     """Worker processes (joblib) that solve corridors in parallel, HiGHS on one thread each;
     1 keeps every solve in the run's own process."""
-    parallel_min_corridors: int = 64
-    """Fewest corridors in a run for which the workers are started: below it (and always for a
-    single corridor) solving stays in-process, because starting the workers costs more than
-    the solves it would share out (measured: README, "Performance")."""
+    parallel_min_seconds: float = 1.5
+    """Workers start only when the corridors' estimated in-process solve time reaches this
+    many seconds (an estimate from each corridor's size, so the choice is reproducible).
+    Starting two workers was measured at about 0.6 s, and halving the work pays for that only
+    above about twice as much; a single corridor is always solved in-process."""
 
     def validate(self, key: str = "solver") -> None:
         require(self.workers >= 1, f"{key}.workers", f"must be >= 1, got {self.workers}")
         require(
-            self.parallel_min_corridors >= 2,
-            f"{key}.parallel_min_corridors",
-            f"must be >= 2 (one corridor is always solved in-process), "
-            f"got {self.parallel_min_corridors}",
+            self.parallel_min_seconds >= 0,
+            f"{key}.parallel_min_seconds",
+            f"must be >= 0, got {self.parallel_min_seconds}",
         )
 
 

@@ -160,6 +160,12 @@ class DpBackend:
         """A copy for a worker process (the edge tables are cached per process)."""
         return DpBackend(self.max_transitions)
 
+    def estimate_seconds(self, corridor: Corridor, slots: int) -> float:
+        """Expected solve seconds, fitted on this project's 2-core machine: about 8 us of numpy
+        overhead plus 0.62 ns per transition for each slot (used only to decide whether
+        parallel workers pay off)."""
+        return slots * (8e-6 + 6.2e-10 * transitions(corridor.lanes, corridor.tau))
+
     def accepts(self, corridor: Corridor) -> bool:
         """Whether the corridor's state space is within the bound."""
         return transitions(corridor.lanes, corridor.tau) <= self.max_transitions

@@ -255,6 +255,12 @@ class HighsBackend:
         thread, so parallel workers never oversubscribe the cores."""
         return HighsBackend(self.time_limit_seconds, self.mip_rel_gap, threads=1)
 
+    @staticmethod
+    def estimate_seconds(corridor: Corridor, slots: int) -> float:
+        """Expected solve seconds: about 0.7 ms per slot, as measured for L=6 commute days on
+        this project's 2-core machine (used only to decide whether parallel workers pay off)."""
+        return 7e-4 * slots
+
     def _instance(
         self, corridor: Corridor, F: np.ndarray, weights: Weights
     ) -> tuple[pyo.ConcreteModel, Highs]:

@@ -98,11 +98,11 @@ def dynamic(
     weights: Weights,
     progress: Callable[[str], None] | None = None,
     workers: int = 1,
-    parallel_min_corridors: int = 2,
+    parallel_min_seconds: float = 0.0,
 ) -> PolicyOutcome:
     """The MILP, solved corridor by corridor (they share no constraint), on ``workers``
-    processes when the set has at least ``parallel_min_corridors`` corridors."""
-    solutions = solve_corridors(backend, corridors, F, weights, workers, parallel_min_corridors)
+    processes when the estimated work reaches ``parallel_min_seconds``."""
+    solutions = solve_corridors(backend, corridors, F, weights, workers, parallel_min_seconds)
     for name, solution in solutions.items():
         if progress is not None:
             result = solution.result
@@ -134,7 +134,7 @@ def plan(
             weights_of(config),
             progress=log.info,
             workers=config.solver.workers,
-            parallel_min_corridors=config.solver.parallel_min_corridors,
+            parallel_min_seconds=config.solver.parallel_min_seconds,
         )
     rules: dict[str, Callable[[np.ndarray, Corridor], np.ndarray]] = {
         "fixed_split": fixed_split,

@@ -26,6 +26,8 @@ class Backend(Protocol):
 
     def for_worker(self) -> Backend: ...
 
+    def estimate_seconds(self, corridor: Corridor, slots: int) -> float: ...
+
 
 class AutoBackend:
     """The DP for every corridor whose state space is within its bound, HiGHS for the rest.
@@ -48,6 +50,9 @@ class AutoBackend:
     def for_worker(self) -> AutoBackend:
         return AutoBackend(self.dp.for_worker(), self.highs.for_worker())
 
+    def estimate_seconds(self, corridor: Corridor, slots: int) -> float:
+        return self.pick(corridor).estimate_seconds(corridor, slots)
+
 
 def solve_chunk(
     backend: Backend, corridors: list[Corridor], F: dict[str, np.ndarray], weights: Weights
@@ -62,20 +67,20 @@ def solve_corridors(
     F: dict[str, np.ndarray],
     weights: Weights,
     workers: int = 1,
-    parallel_min_corridors: int = 2,
+    parallel_min_seconds: float = 0.0,
 ) -> dict[str, CorridorSolution]:
     """Solve corridors that share no constraint, in-process or on ``workers`` processes.
 
-    Workers start only for at least ``parallel_min_corridors`` corridors (never for one).
-    Corridor k goes to task k mod (4 x workers): interleaving spreads expensive corridors of a
-    set over the tasks, and a fixed assignment keeps every run of a config reproducible (each
-    task solves its corridors in order on one fresh backend copy)."""
-    if workers <= 1 or len(corridors) < max(parallel_min_corridors, 2):
+    Workers start only for two or more corridors whose estimated in-process seconds (from
+    their sizes, never from timings, so a config always takes the same path) reach
+    ``parallel_min_seconds``. Corridor k goes to worker k mod ``workers``: interleaving spreads
+    the costly corridors of a mixed set, and each worker builds its HiGHS instance once."""
+    estimate = sum(backend.estimate_seconds(c, F[c.name].shape[1]) for c in corridors)
+    if workers <= 1 or len(corridors) < 2 or estimate < parallel_min_seconds:
         return {c.name: backend.solve(c, F[c.name], weights) for c in corridors}
-    tasks = min(len(corridors), 4 * workers)
-    chunks = [list(corridors[k::tasks]) for k in range(tasks)]
+    chunks = [list(corridors[k::workers]) for k in range(min(workers, len(corridors)))]
     worker = backend.for_worker()
-    done = Parallel(n_jobs=workers)(
+    done = Parallel(n_jobs=len(chunks))(
         delayed(solve_chunk)(worker, chunk, {c.name: F[c.name] for c in chunk}, weights)
         for chunk in chunks
     )

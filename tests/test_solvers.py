@@ -1,0 +1,120 @@
+"""solver=auto and solver=dp in a run, the state bound, and parallel per-corridor solving."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import compose_cfg, corridor
+
+from uamdac.app import typed_config
+from uamdac.config import AutoConfig
+from uamdac.dp import DpBackend
+from uamdac.errors import ConfigError
+from uamdac.model import HighsBackend, Weights
+from uamdac.pipeline import make_backend, run
+from uamdac.solvers import AutoBackend, solve_corridors
+
+W = Weights()
+
+
+def test_auto_is_the_default_solver():
+    config = typed_config(compose_cfg())
+    assert isinstance(config.solver, AutoConfig)
+    backend = make_backend(config.solver)
+    assert isinstance(backend, AutoBackend) and backend.dp.max_transitions == 500_000
+
+
+def test_auto_picks_highs_above_the_bound_and_dp_within_it():
+    # CC-SV: L=6, tau=2 -> 2,352 transitions; TV-SF: L=4, tau=1 -> 15 x 15 = 225
+    tables = run(typed_config(compose_cfg(["corridor=pair", "solver.max_transitions=1000"])))
+    dyn = tables.metrics[tables.metrics["policy"] == "dynamic"].set_index("corridor")
+    assert dyn.loc["CC-SV", "solver"] == "highs"
+    assert dyn.loc["TV-SF", "solver"] == "dp"
+    assert (dyn["status"] == "optimal").all()
+    assert set(dyn["solver.name"]) == {"auto"}
+    np.testing.assert_allclose(dyn["objective"], dyn["solver_objective"], atol=1e-6)
+
+
+def test_dp_and_highs_runs_agree_on_the_default_day():
+    by = {}
+    for solver in ("dp", "highs", "auto"):
+        tables = run(typed_config(compose_cfg([f"solver={solver}", "policy=dynamic"])))
+        by[solver] = tables.metrics.iloc[0]
+    assert by["dp"]["solver"] == "dp" and by["auto"]["solver"] == "dp"
+    assert by["highs"]["solver"] == "highs"
+    for solver in ("dp", "auto"):
+        assert by[solver]["solver_objective"] == pytest.approx(
+            by["highs"]["solver_objective"], rel=1e-9
+        )
+        assert by[solver]["flush_violations"] == 0
+
+
+def test_solver_dp_refuses_a_corridor_above_the_bound():
+    config = typed_config(compose_cfg(["solver=dp", "solver.max_transitions=100"]))
+    with pytest.raises(ConfigError, match=r"^solver.max_transitions: corridor CC-SV") as err:
+        run(config)
+    assert "\n" not in str(err.value)
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["solver=dp", "solver.max_transitions=0"], r"^solver.max_transitions: must be an integer"),
+        (["solver.workers=0"], r"^solver.workers: must be >= 1, got 0$"),
+        (["solver.parallel_min_seconds=-1"], r"^solver.parallel_min_seconds: must be >= 0"),
+        (["solver=highs", "solver.threads=0"], r"^solver.threads: must be >= 1"),
+    ],
+)
+def test_bad_solver_values_are_one_line_errors(overrides, message):
+    with pytest.raises(ConfigError, match=message):
+        typed_config(compose_cfg(overrides))
+
+
+def corridor_set(n: int) -> tuple[tuple, dict[str, np.ndarray]]:
+    """n corridors: alternately a DP-sized and a HiGHS-sized one under a 3,000 bound."""
+    corridors = tuple(
+        corridor(lanes=6, capacity=6, tau=2 + 2 * (k % 2), name=f"c{k}") for k in range(n)
+    )
+    F = {c.name: np.random.default_rng(k).integers(0, 40, (2, 24)) for k, c in enumerate(corridors)}
+    return corridors, F
+
+
+def test_parallel_workers_give_the_in_process_optima():
+    corridors, F = corridor_set(6)
+    local = AutoBackend(DpBackend(3000), HighsBackend())
+    here = solve_corridors(local, corridors, F, W)
+    shipped = AutoBackend(DpBackend(3000), HighsBackend())
+    there = solve_corridors(shipped, corridors, F, W, workers=2, parallel_min_seconds=0.0)
+    assert list(there) == [c.name for c in corridors]
+    for name in here:
+        assert there[name].result.solver == here[name].result.solver
+        assert there[name].result.objective == pytest.approx(here[name].result.objective)
+    assert {s.result.solver for s in there.values()} == {"dp", "highs"}
+    # the workers solved on their own copies: this process never built a HiGHS instance
+    assert not shipped.highs._cache and local.highs._cache
+
+
+def test_one_corridor_or_too_little_work_stays_in_process():
+    corridors, F = corridor_set(2)
+    backend = HighsBackend()
+    solve_corridors(backend, corridors[:1], F, W, workers=2, parallel_min_seconds=0.0)
+    assert backend._cache  # solved here
+    backend = HighsBackend()
+    solve_corridors(backend, corridors, F, W, workers=2, parallel_min_seconds=60.0)
+    assert backend._cache  # two small corridors: not worth the workers
+
+
+def test_reused_highs_instance_takes_new_lanes_y0_and_history():
+    # the persistent solver only pushes mutable parameters: L, K, y0 and v_hist must all reach it
+    rng = np.random.default_rng(5)
+    shared = HighsBackend()
+    for n in range(6):
+        lanes = int(rng.integers(2, 7))
+        c = corridor(lanes=lanes, capacity=int(rng.integers(1, 5)), tau=3,
+                     y0=(int(rng.integers(0, lanes // 2 + 1)), 0),
+                     history=(0, int(rng.integers(0, lanes // 2 + 1))), name=f"c{n}")  # fmt: skip
+        F = rng.integers(0, 20, size=(2, 8))
+        assert shared.solve(c, F, W).result.objective == pytest.approx(
+            DpBackend().solve(c, F, W).result.objective, rel=1e-9
+        )
+    assert len(shared._cache) == 1
