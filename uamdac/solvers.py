@@ -61,6 +61,22 @@ def solve_chunk(
     return [backend.solve(c, F[c.name], weights) for c in corridors]
 
 
+def use_workers(
+    backend: Backend,
+    corridors: tuple[Corridor, ...],
+    F: dict[str, np.ndarray],
+    workers: int,
+    parallel_min_seconds: float,
+) -> bool:
+    """Whether :func:`solve_corridors` starts workers: two or more corridors whose estimated
+    in-process seconds (from their sizes, never from timings, so a config always takes the same
+    path) reach ``parallel_min_seconds``."""
+    if workers <= 1 or len(corridors) < 2:
+        return False
+    estimate = sum(backend.estimate_seconds(c, F[c.name].shape[1]) for c in corridors)
+    return estimate >= parallel_min_seconds
+
+
 def solve_corridors(
     backend: Backend,
     corridors: tuple[Corridor, ...],
@@ -69,14 +85,11 @@ def solve_corridors(
     workers: int = 1,
     parallel_min_seconds: float = 0.0,
 ) -> dict[str, CorridorSolution]:
-    """Solve corridors that share no constraint, in-process or on ``workers`` processes.
-
-    Workers start only for two or more corridors whose estimated in-process seconds (from
-    their sizes, never from timings, so a config always takes the same path) reach
-    ``parallel_min_seconds``. Corridor k goes to worker k mod ``workers``: interleaving spreads
-    the costly corridors of a mixed set, and each worker builds its HiGHS instance once."""
-    estimate = sum(backend.estimate_seconds(c, F[c.name].shape[1]) for c in corridors)
-    if workers <= 1 or len(corridors) < 2 or estimate < parallel_min_seconds:
+    """Solve corridors that share no constraint, in-process or on ``workers`` processes
+    (:func:`use_workers` decides). Corridor k goes to worker k mod ``workers``: interleaving
+    spreads the costly corridors of a mixed set, and each worker builds its HiGHS instance
+    once."""
+    if not use_workers(backend, corridors, F, workers, parallel_min_seconds):
         return {c.name: backend.solve(c, F[c.name], weights) for c in corridors}
     chunks = [list(corridors[k::workers]) for k in range(min(workers, len(corridors)))]
     worker = backend.for_worker()
