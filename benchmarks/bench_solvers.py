@@ -117,7 +117,7 @@ def corridor_scaling(config: Config, repeats: int) -> list[Row]:
     corridors = corridors_of(40)
     F = profile.generate(config.demand, horizon, corridors).F
     highs = HighsBackend()
-    few = min(repeats, 3)
+    few = min(repeats, 5)  # 40 HiGHS days per call: a few repeats already take a minute
     serial = median_seconds(lambda: solve_corridors(highs, corridors, F, weights), few)
     parallel = median_seconds(lambda: solve_corridors(highs, corridors, F, weights, 2, 0.0), few)
 
@@ -129,7 +129,13 @@ def corridor_scaling(config: Config, repeats: int) -> list[Row]:
     return [
         *rows,
         Row(section, "|E|=40 in-process", serial, "s", f"median of {few}"),
-        Row(section, "|E|=40 on 2 workers (pool warm)", parallel, "s", f"median of {few}"),
+        Row(
+            section,
+            "|E|=40 on 2 workers (pool warm)",
+            parallel,
+            "s",
+            f"median of {few}; needs both cores free",
+        ),  # fmt: skip
         Row(section, "speed-up of 2 workers", serial / parallel, "x"),
         Row(section, "start 2 workers (cold pool)", startup, "s", "2 tiny DP corridors"),
     ]
