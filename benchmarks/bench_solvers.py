@@ -135,7 +135,7 @@ def corridor_scaling(config: Config, repeats: int) -> list[Row]:
             parallel,
             "s",
             f"median of {few}; needs both cores free",
-        ),  # fmt: skip
+        ),
         Row(section, "speed-up of 2 workers", serial / parallel, "x"),
         Row(section, "start 2 workers (cold pool)", startup, "s", "2 tiny DP corridors"),
     ]
