@@ -33,6 +33,7 @@ hydra:
         python -m uamdac policy.c_s=0.5 policy.names=[dynamic,greedy]
         python -m uamdac demand=series demand.path=my_demand.csv
         python -m uamdac corridor=pair                      # a two-corridor set
+        python -m uamdac solver=highs                       # HiGHS instead of the exact DP
         python -m uamdac --cfg job                          # print the resolved config
       Keys and their meaning: README.md, section "Configuration".
     template: |
