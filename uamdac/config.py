@@ -359,7 +359,7 @@ class ParallelSolveConfig:
     parallel_min_seconds: float = 1.5
     """Workers start only when the corridors' estimated in-process solve time reaches this
     many seconds (an estimate from each corridor's size, so the choice is reproducible).
-    Starting two workers was measured at about 0.6 s, and halving the work pays for that only
+    Starting two workers was measured at 0.5-0.7 s, and halving the work pays for that only
     above about twice as much; a single corridor is always solved in-process."""
 
     def validate(self, key: str = "solver") -> None:
