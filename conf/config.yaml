@@ -5,6 +5,7 @@ defaults:
   - demand: profile
   - corridor: cc_sv
   - policy: default
+  - forecast: noisy
   - solver: highs
   - evaluate: default
   - _self_

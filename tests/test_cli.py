@@ -10,11 +10,11 @@ import pytest
 from conftest import ROOT
 
 SCHEDULE_COLUMNS = set(
-    "policy corridor direction slot time lanes activated deactivated capacity demand served "
+    "mode policy corridor direction slot time lanes activated deactivated capacity demand served "
     "shortfall waste".split()
 )
 METRIC_COLUMNS = set(
-    "policy corridor lanes capacity tau shortfall shortfall_rate waste deactivations "
+    "mode policy corridor lanes capacity tau shortfall shortfall_rate waste deactivations "
     "mean_utilization served flush_violations objective solver status termination "
     "solver_objective bound gap build_seconds solve_seconds".split()
 )
@@ -35,8 +35,9 @@ def test_default_run_writes_the_run_folder(tmp_path):
     out = tmp_path / "run"
     proc = uamdac(f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stderr
-    for policy in ("dynamic", "fixed_split", "fixed_asymmetric", "greedy"):
+    for policy in ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling"):
         assert policy in proc.stdout
+    assert "evaluate.mode=as_scheduled" in proc.stdout
     assert "shortfall" in proc.stdout and "utilization" in proc.stdout
     for name in ("demand.parquet", "schedule.parquet", "metrics.parquet",
                  "capacity_vs_demand.png", "comparison.png", ".hydra/config.yaml"):  # fmt: skip
@@ -45,7 +46,8 @@ def test_default_run_writes_the_run_folder(tmp_path):
     assert set(pd.read_parquet(out / "schedule.parquet").columns) >= SCHEDULE_COLUMNS
     metrics = pd.read_parquet(out / "metrics.parquet")
     assert set(metrics.columns) >= METRIC_COLUMNS
-    assert len(metrics) == 4
+    assert len(metrics) == 2 * 5  # both evaluation modes x five policies
+    assert set(metrics["mode"]) == {"as_scheduled", "flush_enforced"}
     assert set(pd.read_parquet(out / "demand.parquet").columns) >= {
         "corridor",
         "direction",

@@ -12,7 +12,7 @@ from uamdac.app import typed_config
 from uamdac.config import Config, CorridorConfig, ProfileDemandConfig
 from uamdac.errors import ConfigError
 
-GROUPS = ("demand", "corridor", "policy", "solver", "evaluate")
+GROUPS = ("demand", "corridor", "policy", "forecast", "solver", "evaluate")
 
 
 def group_options() -> list[tuple[str, str]]:

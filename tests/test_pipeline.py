@@ -22,8 +22,12 @@ def by_policy(tables):
     return tables.summary.set_index("policy")
 
 
+def metrics_of(tables, mode="as_scheduled"):
+    return tables.metrics[tables.metrics["mode"] == mode]
+
+
 def test_dynamic_objective_equals_its_evaluated_score(default_tables):
-    m = default_tables.metrics.set_index("policy").loc["dynamic"]
+    m = metrics_of(default_tables).set_index("policy").loc["dynamic"]
     assert m["status"] == "optimal" and m["gap"] == 0
     assert m["objective"] == pytest.approx(m["solver_objective"], abs=1e-6)
     assert m["objective"] == pytest.approx(
@@ -56,17 +60,19 @@ def test_fixed_baselines_are_scored_exactly(default_tables):
 
 def test_tables_are_tidy_and_balanced(default_tables):
     sched = default_tables.schedule
-    assert len(sched) == 4 * 2 * 120
+    assert len(sched) == 2 * 5 * 2 * 120  # modes x policies x directions x slots
     assert (sched["served"] + sched["shortfall"] == sched["demand"]).all()
     assert (sched["served"] + sched["waste"] == sched["capacity"]).all()
     demand_total = default_tables.demand["aircraft"].sum()
-    for _, part in sched.groupby("policy"):
+    for _, part in sched.groupby(["mode", "policy"]):
         assert part["demand"].sum() == demand_total
     metrics = default_tables.metrics
     for column in ("lanes", "capacity", "tau", "corridor.lanes", "policy.c_u", "demand.seed",
                    "solver", "status", "gap", "build_seconds", "solve_seconds"):  # fmt: skip
         assert column in metrics.columns
-    assert list(metrics["policy"]) == ["dynamic", "fixed_split", "fixed_asymmetric", "greedy"]
+    policies = ["dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling"]
+    assert list(metrics["policy"]) == policies * 2
+    assert list(metrics["mode"]) == ["as_scheduled"] * 5 + ["flush_enforced"] * 5
 
 
 def test_the_same_config_gives_the_same_tables(default_tables):
@@ -93,7 +99,8 @@ def test_milp_never_above_a_flush_feasible_baseline(seed):
 
 def test_a_corridor_set_solves_each_corridor():
     tables = run(typed_config(compose_cfg(["corridor=pair"])))
-    dyn = tables.metrics[tables.metrics["policy"] == "dynamic"].set_index("corridor")
+    metrics = metrics_of(tables)
+    dyn = metrics[metrics["policy"] == "dynamic"].set_index("corridor")
     assert set(dyn.index) == {"CC-SV", "TV-SF"}
     assert (dyn["status"] == "optimal").all()
     np.testing.assert_allclose(dyn["objective"], dyn["solver_objective"], atol=1e-6)

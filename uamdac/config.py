@@ -17,7 +17,7 @@ from omegaconf import MISSING, DictConfig, OmegaConf
 
 from uamdac.errors import ConfigError
 
-POLICY_NAMES = ("dynamic", "fixed_split", "fixed_asymmetric", "greedy")
+POLICY_NAMES = ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling")
 """Every policy a run can score, in the order the comparison table prints them."""
 
 
@@ -318,12 +318,37 @@ class FixedAsymmetricConfig:
 
 
 @dataclass
+class RollingConfig:
+    """The rolling-horizon policy: re-solve the MILP on a forecast every R slots over the next
+    H slots, commit the first R, carry the lanes and the flush state into the next solve."""
+
+    replan_slots: int = 1
+    """R: slots committed per solve (1 = re-plan every slot, ~T solves a day)."""
+    horizon_slots: int = 18
+    """H: look-ahead of each solve in slots (18 = 3 h of 10-minute slots); a window that would
+    run past the day's end is clipped to it, so H >= T plans the rest of the day each time."""
+
+    def validate(self, key: str = "policy.rolling") -> None:
+        require(
+            self.replan_slots >= 1,
+            f"{key}.replan_slots",
+            f"must be an integer >= 1, got {self.replan_slots}",
+        )
+        require(
+            self.horizon_slots >= self.replan_slots,
+            f"{key}.horizon_slots",
+            f"must be >= {key}.replan_slots={self.replan_slots} (a solve commits R of its H "
+            f"slots), got {self.horizon_slots}",
+        )
+
+
+@dataclass
 class PolicyConfig:
     """Which policies a run scores, the objective weights (1), and the baselines' settings."""
 
     names: list[str] = field(default_factory=lambda: list(POLICY_NAMES))
     """Policies scored on the same demand; any of dynamic, fixed_split, fixed_asymmetric,
-    greedy."""
+    greedy, rolling."""
     c_u: float = 1.0
     """C_u: weight of unserved demand (shortfall, aircraft)."""
     c_s: float = 0.1
@@ -331,6 +356,7 @@ class PolicyConfig:
     c_w: float = 0.01
     """C_w: weight of wasted capacity (aircraft-slots)."""
     fixed_asymmetric: FixedAsymmetricConfig = field(default_factory=FixedAsymmetricConfig)
+    rolling: RollingConfig = field(default_factory=RollingConfig)
 
     def validate(self, key: str = "policy") -> None:
         require(len(self.names) >= 1, f"{key}.names", "needs at least one policy")
@@ -344,6 +370,77 @@ class PolicyConfig:
         for weight in ("c_u", "c_s", "c_w"):
             value = getattr(self, weight)
             require(value >= 0, f"{key}.{weight}", f"weights must be >= 0, got {value}")
+        self.rolling.validate(f"{key}.rolling")
+
+
+# --------------------------------------------------------------------------- forecasts
+
+
+@dataclass
+class OracleForecastConfig:
+    """``forecast=oracle``: the rolling policy sees the realized demand (perfect foresight
+    inside its window; with H >= T it reproduces ``dynamic``)."""
+
+    name: ClassVar[str] = "oracle"
+
+    def validate(self, key: str = "forecast") -> None:
+        """Nothing to check: the oracle has no parameters."""
+
+
+@dataclass
+class NoisyForecastConfig:
+    """``forecast=noisy``: realized demand times seeded lognormal noise whose spread grows with
+    lead time, rounded to aircraft.
+
+    A solve issued at slot t0 sees slot t (lead l = t - t0 slots, 0 for the slot it commits)
+    as round(F_t exp(sigma z - sigma^2/2)) with z ~ N(0, 1) and
+    sigma = sigma0 + growth_per_hour * l * slot_minutes / 60. The -sigma^2/2 makes the forecast
+    unbiased before rounding. A slot with no realized demand is forecast as empty."""
+
+    name: ClassVar[str] = "noisy"
+    sigma0: float = 0.1
+    """Log-scale spread of the forecast of the slot being committed (lead 0)."""
+    growth_per_hour: float = 0.1
+    """Added to sigma per hour of lead time (0.1: sigma0 + 0.3 three hours ahead)."""
+    seed: int = 1
+    """Seed of the noise; the draw of a solve depends on (seed, corridor index, issue slot)
+    only, so runs that differ in H see the same forecast errors."""
+
+    def validate(self, key: str = "forecast") -> None:
+        require(self.sigma0 >= 0, f"{key}.sigma0", f"must be >= 0, got {self.sigma0}")
+        require(
+            self.growth_per_hour >= 0,
+            f"{key}.growth_per_hour",
+            f"must be >= 0, got {self.growth_per_hour}",
+        )
+        require(self.seed >= 0, f"{key}.seed", f"must be >= 0, got {self.seed}")
+
+
+@dataclass
+class ProfileForecastConfig:
+    """``forecast=profile``: plan on another day ("yesterday"). For a seeded demand source
+    (``demand=profile``) it is the same generator drawn with seed ``demand.seed + seed_offset``;
+    with ``demand=series`` (or whenever ``path`` is set) it is a second demand file."""
+
+    name: ClassVar[str] = "profile"
+    seed_offset: int = 1
+    """The forecast day's profile seed is demand.seed + seed_offset (0 would be the realized
+    day itself)."""
+    path: str | None = None
+    """A demand=series file (same columns) with exactly one row per corridor, direction and
+    slot of the horizon; required with demand=series."""
+
+    def validate(self, key: str = "forecast") -> None:
+        require(
+            self.seed_offset >= 1,
+            f"{key}.seed_offset",
+            f"must be >= 1 (0 is the realized day: use forecast=oracle), got {self.seed_offset}",
+        )
+        require(
+            self.path is None or bool(self.path.strip()),
+            f"{key}.path",
+            "must name a .csv or .parquet file (or be null)",
+        )
 
 
 # --------------------------------------------------------------------------- solver
@@ -378,7 +475,8 @@ class HighsConfig:
 # --------------------------------------------------------------------------- evaluate
 
 
-EVALUATION_MODES = ("as_scheduled",)
+EVALUATION_MODES = ("as_scheduled", "flush_enforced")
+"""Every schedule is scored in both modes (the ``mode`` column of the tables)."""
 
 
 @dataclass
@@ -386,7 +484,9 @@ class EvaluateConfig:
     """The common evaluator (DESIGN §5) and the run's outputs."""
 
     mode: str = "as_scheduled"
-    """as_scheduled: score each schedule as written (the paper's convention)."""
+    """The mode the printed comparison and the run's figures show; the tables hold both.
+    as_scheduled: each schedule as written (the paper's convention). flush_enforced: lanes a
+    schedule reverses inside the flush window stay dark until the flush ends."""
     figures: bool = True
     """Write the run's PNG figures (capacity against demand, comparison bars)."""
 
@@ -408,6 +508,7 @@ class Config:
     demand: Any = MISSING
     corridor: CorridorConfig = MISSING
     policy: PolicyConfig = MISSING
+    forecast: Any = MISSING
     solver: Any = MISSING
     evaluate: EvaluateConfig = MISSING
     horizon: HorizonConfig = field(default_factory=HorizonConfig)
@@ -432,6 +533,14 @@ class Config:
             self.policy.fixed_asymmetric.validate(
                 self.horizon, lanes, key="policy.fixed_asymmetric"
             )
+        self.forecast.validate()
+        if isinstance(self.forecast, ProfileForecastConfig) and self.forecast.path is None:
+            require(
+                hasattr(self.demand, "seed"),
+                "forecast.path",
+                f"forecast=profile needs a second demand file here: demand="
+                f"{type(self.demand).source} has no seed to draw another day from",
+            )
         self.solver.validate()
         self.evaluate.validate()
 
@@ -455,5 +564,8 @@ def register_configs() -> None:
     cs.store(group="demand", name="series", node=SeriesDemandConfig)
     cs.store(group="corridor", name="cc_sv", node=CorridorConfig)
     cs.store(group="policy", name="default", node=PolicyConfig)
+    cs.store(group="forecast", name="oracle", node=OracleForecastConfig)
+    cs.store(group="forecast", name="noisy", node=NoisyForecastConfig)
+    cs.store(group="forecast", name="profile", node=ProfileForecastConfig)
     cs.store(group="solver", name="highs", node=HighsConfig)
     cs.store(group="evaluate", name="default", node=EvaluateConfig)

@@ -6,6 +6,9 @@ max(0, F − K·y), waste max(0, K·y − F), activations and deactivations agai
 slot (y0 before the first), and per corridor and slot the lanes still flushing and by how much
 the slot breaks the flush budget (2). Mean utilization is the mean of served/(K·y) over slots
 with y > 0, i.e. the paper's F/(K·y) capped at 1.
+
+Every schedule is scored in two modes: ``as_scheduled`` (the paper's convention) and
+``flush_enforced`` (first made physically realizable by :func:`enforce_flush`).
 """
 
 from __future__ import annotations
@@ -13,13 +16,23 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
+from uamdac.config import EVALUATION_MODES
 from uamdac.corridors import Corridor, Horizon
 from uamdac.model import Weights
 
 SLOT_COLUMNS = (
-    "policy", "corridor", "direction", "slot", "time", "lanes", "activated", "deactivated",
-    "capacity", "demand", "served", "shortfall", "waste", "flushing", "flush_excess",
+    "mode", "policy", "corridor", "direction", "slot", "time", "lanes", "activated",
+    "deactivated", "capacity", "demand", "served", "shortfall", "waste", "flushing",
+    "flush_excess",
 )  # fmt: skip
+
+
+def lane_events(y: np.ndarray, y0: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
+    """(activated, deactivated), shape (2, T): max(0, y_t - y_{t-1}) and max(0, y_{t-1} - y_t)
+    with y0 before the first slot (the paper's evaluator recovers v this way)."""
+    y = np.asarray(y, dtype=np.int64)
+    previous = np.concatenate([np.asarray(y0, np.int64)[:, None], y[:, :-1]], axis=1)
+    return np.maximum(y - previous, 0), np.maximum(previous - y, 0)
 
 
 def flushing_lanes(deactivated_total: np.ndarray, corridor: Corridor) -> np.ndarray:
@@ -33,16 +46,58 @@ def flushing_lanes(deactivated_total: np.ndarray, corridor: Corridor) -> np.ndar
     return cumulative[end] - cumulative[end - corridor.tau]
 
 
+def split_room(requested: np.ndarray, room: int) -> np.ndarray:
+    """Lanes granted to each direction's request when only ``room`` lanes are free: all of them
+    if they fit, else shares of ``room`` proportional to the requests by largest remainder (a
+    tie goes to the larger request, then to a→b)."""
+    if requested.sum() <= room:
+        return requested
+    exact = requested * room / requested.sum()
+    granted = np.floor(exact).astype(np.int64)
+    order = np.lexsort((-requested, -(exact - granted)))
+    granted[order[: room - granted.sum()]] += 1
+    return granted
+
+
+def enforce_flush(y: np.ndarray, corridor: Corridor) -> np.ndarray:
+    """The lanes a schedule can really put in service, shape (2, T): ``flush_enforced`` mode.
+
+    The paper is silent on a schedule that breaks (2); the decision taken, slot by slot:
+    a lane in service that the schedule keeps stays in service; a lane in service that the
+    schedule withdraws is deactivated and flushes for tau slots (v in (2)); a lane the schedule
+    adds enters service only if y_ij + y_ji + flushing <= L leaves room for it, else it stays
+    dark until a flush ends (when both directions add lanes into too little room, the room is
+    shared by :func:`split_room`). The result is the largest counts <= y that respect (2), with
+    the corridor's y0 and history before the first slot. A lane that never entered service
+    needs no flush when the schedule withdraws it (an idle lane holds no aircraft), so the
+    deactivations are those of the realized lanes; for a schedule that respects (2) nothing is
+    dark and the result is y itself."""
+    y = np.asarray(y, dtype=np.int64)
+    realized = np.zeros_like(y)
+    # deactivations, both directions summed, with the tau-1 history slots in front: the flush
+    # window of slot t is deactivated[t : t + tau]
+    deactivated = np.concatenate([corridor.flushing_history(), np.zeros(y.shape[1], np.int64)])
+    offset = deactivated.size - y.shape[1]
+    previous = np.asarray(corridor.y0, np.int64)
+    for t in range(y.shape[1]):
+        kept = np.minimum(y[:, t], previous)
+        deactivated[offset + t] = (previous - kept).sum()
+        flushing = deactivated[offset + t - corridor.tau + 1 : offset + t + 1].sum()
+        room = corridor.lanes - flushing - kept.sum()
+        realized[:, t] = kept + split_room(y[:, t] - kept, room)
+        previous = realized[:, t]
+    return realized
+
+
 def score_corridor(y: np.ndarray, F: np.ndarray, corridor: Corridor) -> dict[str, np.ndarray]:
     """Per-slot arrays for one corridor; direction-level arrays have shape (2, T)."""
     y = np.asarray(y, dtype=np.int64)
     capacity = corridor.capacity * y
-    previous = np.concatenate([np.asarray(corridor.y0, np.int64)[:, None], y[:, :-1]], axis=1)
-    deactivated = np.maximum(previous - y, 0)
+    activated, deactivated = lane_events(y, corridor.y0)
     flushing = flushing_lanes(deactivated.sum(axis=0), corridor)
     return {
         "lanes": y,
-        "activated": np.maximum(y - previous, 0),
+        "activated": activated,
         "deactivated": deactivated,
         "capacity": capacity,
         "demand": F,
@@ -62,17 +117,26 @@ def slot_table(
     F: dict[str, np.ndarray],
     corridors: tuple[Corridor, ...],
     horizon: Horizon,
+    mode: str = "as_scheduled",
 ) -> pd.DataFrame:
-    """The tidy per-slot table of one policy (the rows of ``schedule.parquet``)."""
+    """The tidy per-slot table of one policy in one evaluation mode (rows of
+    ``schedule.parquet``): ``as_scheduled`` scores y as written (the paper), ``flush_enforced``
+    scores :func:`enforce_flush` of y."""
+    if mode not in EVALUATION_MODES:
+        raise ValueError(f"unknown evaluation mode {mode!r}")
     slots = np.arange(horizon.slots)
     clock = horizon.clock(slots)
     parts = []
     for corridor in corridors:
-        scored = score_corridor(y[corridor.name], F[corridor.name], corridor)
+        lanes = y[corridor.name]
+        if mode == "flush_enforced":
+            lanes = enforce_flush(lanes, corridor)
+        scored = score_corridor(lanes, F[corridor.name], corridor)
         for d, label in enumerate(corridor.directions):
             parts.append(
                 pd.DataFrame(
                     {
+                        "mode": mode,
                         "policy": policy,
                         "corridor": corridor.name,
                         "direction": label,

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from uamdac.config import Config, HighsConfig
+from uamdac.config import EVALUATION_MODES, Config, HighsConfig
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
 from uamdac.evaluate import aggregate, slot_table
@@ -39,7 +39,8 @@ class Tables:
     schedule: pd.DataFrame
     metrics: pd.DataFrame
     summary: pd.DataFrame
-    """Network-level totals per policy (the printed comparison; not written)."""
+    """Network-level totals per policy in ``evaluate.mode`` (the printed comparison; not
+    written)."""
     extra: dict[str, pd.DataFrame] = field(default_factory=dict)
 
     def files(self) -> dict[str, pd.DataFrame]:
@@ -88,16 +89,20 @@ def run(config: Config, backend: HighsBackend | None = None) -> Tables:
         plan(name, demand.F, corridors, horizon, config, backend) for name in config.policy.names
     ]
     schedule = pd.concat(
-        [slot_table(o.policy, o.y, demand.F, corridors, horizon) for o in outcomes],
+        [
+            slot_table(o.policy, o.y, demand.F, corridors, horizon, mode)
+            for mode in EVALUATION_MODES
+            for o in outcomes
+        ],
         ignore_index=True,
     )
     weights = weights_of(config)
-    metrics = aggregate(schedule, ["policy", "corridor"], weights)
+    metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
     by_name = {c.name: c for c in corridors}
     for column in ("lanes", "capacity", "tau"):
         metrics.insert(
-            2, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
+            3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
         )
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
     rows = [solves.get((p, e)) for p, e in zip(metrics["policy"], metrics["corridor"], strict=True)]
@@ -114,11 +119,16 @@ def run(config: Config, backend: HighsBackend | None = None) -> Tables:
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
     for key, value in config_columns(config).items():
         metrics[key] = value
-    order = {name: n for n, name in enumerate(config.policy.names)}
-    metrics = metrics.sort_values("policy", key=lambda s: s.map(order), kind="stable")
+    order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
+    metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
-    summary = aggregate(schedule, ["policy"], weights)
-    seconds = metrics.groupby("policy")[["build_seconds", "solve_seconds"]].sum(min_count=1)
+    shown = schedule[schedule["mode"] == config.evaluate.mode]
+    summary = aggregate(shown, ["mode", "policy"], weights)
+    seconds = (
+        metrics[metrics["mode"] == config.evaluate.mode]
+        .groupby("policy")[["build_seconds", "solve_seconds"]]
+        .sum(min_count=1)
+    )
     summary = summary.merge(seconds, on="policy", how="left")
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
@@ -150,7 +160,8 @@ def write_tables(tables: Tables, outdir: Path) -> list[Path]:
 
 
 def format_summary(summary: pd.DataFrame) -> str:
-    """The compact comparison table printed at the end of a run."""
+    """The compact comparison table printed at the end of a run, under a line naming its mode
+    (metrics.parquet holds both)."""
     view = pd.DataFrame(
         {
             "policy": summary["policy"],
@@ -165,4 +176,9 @@ def format_summary(summary: pd.DataFrame) -> str:
             "solve s": summary["solve_seconds"].round(3),
         }
     )
-    return view.to_string(index=False, na_rep="-")
+    mode = summary["mode"].iloc[0]
+    note = {
+        "as_scheduled": "schedules scored as written",
+        "flush_enforced": "lanes reversed inside the flush window stay dark until it ends",
+    }[mode]
+    return f"evaluate.mode={mode}: {note}\n{view.to_string(index=False, na_rep='-')}"

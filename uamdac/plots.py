@@ -22,6 +22,7 @@ TITLES = {
     "fixed_split": "Fixed 50/50",
     "fixed_asymmetric": "Fixed asymmetric",
     "greedy": "Greedy reactive",
+    "rolling": "Rolling horizon (forecast)",
 }
 
 
@@ -109,15 +110,15 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
 
 
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
-    """The per-run figures: capacity against demand per corridor, and the comparison bars."""
-    corridors = list(dict.fromkeys(tables.schedule["corridor"]))
+    """The per-run figures in the printed mode (``evaluate.mode``): capacity against demand per
+    corridor, and the comparison bars."""
+    schedule = tables.schedule[tables.schedule["mode"] == tables.summary["mode"].iloc[0]]
+    corridors = list(dict.fromkeys(schedule["corridor"]))
     written = []
     for corridor in corridors:
         suffix = "" if len(corridors) == 1 else f"_{corridor}"
         written.append(
-            capacity_vs_demand(
-                tables.schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png"
-            )
+            capacity_vs_demand(schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png")
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
     return written

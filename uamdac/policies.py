@@ -1,8 +1,9 @@
 """Policies: each turns the demand F of a corridor into a lane schedule y of shape (2, T).
 
 ``dynamic`` is the MILP (perfect foresight over the horizon); the three baselines are the
-paper's: ``fixed_split``, ``fixed_asymmetric`` and ``greedy``. Baselines are flush-blind by
-design; the common evaluator reports where they break constraint (2).
+paper's: ``fixed_split``, ``fixed_asymmetric`` and ``greedy``; ``rolling`` (:mod:`uamdac.rolling`)
+re-solves the MILP on a forecast as the day unfolds. Baselines are flush-blind by design; the
+common evaluator reports where they break constraint (2).
 """
 
 from __future__ import annotations
@@ -15,7 +16,9 @@ import numpy as np
 
 from uamdac.config import Config, FixedAsymmetricConfig, parse_clock
 from uamdac.corridors import Corridor, Horizon
+from uamdac.forecast import build_forecast
 from uamdac.model import CorridorSolution, HighsBackend, SolveResult, Weights
+from uamdac.rolling import rolling
 
 log = logging.getLogger(__name__)
 
@@ -125,6 +128,13 @@ def plan(
     """Run one named policy over the corridor set."""
     if name == "dynamic":
         return dynamic(F, corridors, backend, weights_of(config), progress=log.info)
+    if name == "rolling":
+        forecast = build_forecast(config, horizon, corridors, F)
+        y, solves = rolling(
+            forecast, corridors, horizon, backend, weights_of(config), config.policy.rolling,
+            progress=log.info,
+        )  # fmt: skip
+        return PolicyOutcome(policy=name, y=y, solves=solves)
     rules: dict[str, Callable[[np.ndarray, Corridor], np.ndarray]] = {
         "fixed_split": fixed_split,
         "fixed_asymmetric": lambda f, c: fixed_asymmetric(

@@ -85,12 +85,12 @@ def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
     return slots
 
 
-def load(
-    demand: SeriesDemandConfig, horizon: Horizon, corridors: tuple[Corridor, ...]
-) -> AirspaceDemand:
-    """Validate the file row by row and accumulate it into F."""
-    path = Path(demand.path)
-    table = read_table(path)
+def read_rows(
+    path: Path, horizon: Horizon, corridors: tuple[Corridor, ...], key: str = "demand.path"
+) -> pd.DataFrame:
+    """Validate the file row by row: one row per file row with its ``corridor`` name,
+    direction index ``d`` (0 a→b, 1 b→a), ``slot`` and ``aircraft``."""
+    table = read_table(path, key)
     table.columns = [str(c).strip().lower() for c in table.columns]
     for column in REQUIRED:
         if column not in table.columns:
@@ -150,10 +150,21 @@ def load(
             f"{corridor.b}-bound or {corridor.a}-bound"
         )
 
+    return pd.DataFrame(
+        {"corridor": corridor_names, "d": index, "slot": slots, "aircraft": aircraft.astype(int)}
+    )
+
+
+def load(
+    demand: SeriesDemandConfig, horizon: Horizon, corridors: tuple[Corridor, ...]
+) -> AirspaceDemand:
+    """Validate the file row by row and accumulate it into F."""
+    rows = read_rows(Path(demand.path), horizon, corridors)
     F = {}
     for corridor in corridors:
-        mine = corridor_names == corridor.name
+        mine = rows[rows["corridor"] == corridor.name]
         grid = np.zeros((2, horizon.slots), np.int64)
-        np.add.at(grid, (index[mine], slots[mine]), aircraft[mine].astype(np.int64))
+        where = (mine["d"].to_numpy(), mine["slot"].to_numpy())
+        np.add.at(grid, where, mine["aircraft"].to_numpy())
         F[corridor.name] = grid
     return AirspaceDemand(F=F, source="series")

@@ -1,0 +1,116 @@
+"""The rolling-horizon policy (DESIGN §4): the paper's MILP re-solved on a forecast as the day
+unfolds, the operational reading of its claim that the formulation "supports rolling-horizon
+re-solves under updated demand forecasts".
+
+Every R slots, at slot t0, the MILP (1)-(3), (5) is solved over the window [t0, t0 + W),
+W = min(H, T - t0) (H is clipped at the day's end), on the forecast issued at t0. The first
+min(R, W) slots are committed; the last committed lanes become the next solve's y0 and the
+committed deactivations its history v_{k<=0}, so constraint (2) holds across window
+boundaries. Only ``backend.solve(corridor, F_window, weights)`` is called, so any backend with
+that interface plugs in. The committed schedule is scored on realized demand by the common
+evaluator like every other policy.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from uamdac.config import RollingConfig
+from uamdac.corridors import Corridor, Horizon
+from uamdac.evaluate import lane_events
+from uamdac.forecast import Forecast
+from uamdac.model import HighsBackend, SolveResult, Weights
+
+PROGRESS_LINES = 4
+"""Progress lines per corridor-day (one each time another quarter of the day is committed)."""
+
+
+def advance(state: Corridor, committed: np.ndarray) -> Corridor:
+    """The corridor as the next solve sees it: y0 = the lanes of the last committed slot, and the
+    history extended by the committed deactivations (both directions summed; only the last
+    tau - 1 can still reach a later slot through (2), so only those are kept)."""
+    _, deactivated = lane_events(committed, state.y0)
+    keep = max(state.tau - 1, 0)
+    history = (*state.history, *(int(v) for v in deactivated.sum(axis=0)))
+    return dataclasses.replace(
+        state,
+        y0=(int(committed[0, -1]), int(committed[1, -1])),
+        history=history[len(history) - keep :] if keep else (),
+    )
+
+
+def summarize(results: list[SolveResult]) -> SolveResult:
+    """One metrics row for a day of solves: the worst status, the terminations seen, the largest
+    gap, build and solve seconds summed. Objective and bound are NaN: each solve's objective
+    is on its own forecast window, and their sum measures nothing (the evaluator's objective
+    on realized demand is the policy's score)."""
+    terminations = sorted({r.termination for r in results})
+    return SolveResult(
+        solver=results[0].solver,
+        status="optimal" if all(r.status == "optimal" for r in results) else "feasible",
+        termination="+".join(terminations),
+        objective=math.nan,
+        bound=math.nan,
+        gap=max(r.gap for r in results),
+        build_seconds=sum(r.build_seconds for r in results),
+        solve_seconds=sum(r.solve_seconds for r in results),
+    )
+
+
+def roll_corridor(
+    corridor: Corridor,
+    forecast: Forecast,
+    horizon: Horizon,
+    backend: HighsBackend,
+    weights: Weights,
+    settings: RollingConfig,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[np.ndarray, list[SolveResult]]:
+    """One corridor's committed schedule, shape (2, T), and the solves behind it."""
+    slots = horizon.slots
+    y = np.zeros((2, slots), dtype=np.int64)
+    state = corridor
+    results: list[SolveResult] = []
+    started = time.perf_counter()
+    reported = 0
+    for start in range(0, slots, settings.replan_slots):
+        width = min(settings.horizon_slots, slots - start)
+        solution = backend.solve(state, forecast.window(corridor.name, start, width), weights)
+        end = min(start + settings.replan_slots, slots)
+        committed = solution.y[:, : end - start]
+        y[:, start:end] = committed
+        state = advance(state, committed)
+        results.append(solution.result)
+        if progress is not None and end * PROGRESS_LINES // slots > reported:
+            reported = end * PROGRESS_LINES // slots
+            progress(
+                f"rolling ({forecast.name} forecast): corridor {corridor.name} committed to "
+                f"{horizon.clock(end)} ({end}/{slots} slots, {len(results)} solves, "
+                f"{time.perf_counter() - started:.1f}s)"
+            )
+    return y, results
+
+
+def rolling(
+    forecast: Forecast,
+    corridors: tuple[Corridor, ...],
+    horizon: Horizon,
+    backend: HighsBackend,
+    weights: Weights,
+    settings: RollingConfig,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[dict[str, np.ndarray], dict[str, SolveResult]]:
+    """Every corridor's committed schedule and one summarized solve record per corridor."""
+    schedules, solves = {}, {}
+    for corridor in corridors:
+        y, results = roll_corridor(
+            corridor, forecast, horizon, backend, weights, settings, progress
+        )
+        schedules[corridor.name] = y
+        solves[corridor.name] = summarize(results)
+    return schedules, solves
