@@ -26,6 +26,12 @@ def all_schedules(lanes: int, slots: int) -> np.ndarray:
 
 def brute_force(F: np.ndarray, c: Corridor, w: Weights) -> tuple[float, np.ndarray]:
     """The optimum of (1) s.t. (2), (3), (5) and one optimal schedule, by enumeration."""
+    best, optima = optimal_schedules(F, c, w)
+    return best, optima[0]
+
+
+def optimal_schedules(F: np.ndarray, c: Corridor, w: Weights) -> tuple[float, np.ndarray]:
+    """The optimum and every schedule that attains it (to 1e-9), shape (N, 2, T)."""
     slots = F.shape[1]
     Y = all_schedules(c.lanes, slots)
     prev = np.concatenate(
@@ -50,5 +56,5 @@ def brute_force(F: np.ndarray, c: Corridor, w: Weights) -> tuple[float, np.ndarr
         + w.c_w * np.maximum(cap - F, 0).sum(axis=(1, 2))
     )
     cost = np.where(feasible, cost, np.inf)
-    best = int(np.argmin(cost))
-    return float(cost[best]), Y[best]
+    best = float(cost.min())
+    return best, Y[cost <= best + 1e-9]

@@ -92,11 +92,24 @@ def test_cfg_job_prints_the_resolved_config():
         (["corridor.lane=3"], "uamdac: error: corridor.lane: Key 'lane' not in 'CorridorConfig'"),
         (["demand=series", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
         (["demand=nope"], "Could not find 'demand/nope' (available: profile, series)"),
+        (["policy.rolling.replan_slots=0"], "uamdac: error: policy.rolling.replan_slots: must be"),
+        (["policy.rolling.horizon_slots=2", "policy.rolling.replan_slots=3"],
+         "uamdac: error: policy.rolling.horizon_slots: must be >= policy.rolling.replan_slots=3"),
+        (["forecast.sigma0=-1"], "uamdac: error: forecast.sigma0: must be >= 0, got -1.0"),
+        (["forecast=nope"], "Could not find 'forecast/nope' (available: noisy, oracle, profile)"),
+        (["demand=series", "demand.path={today}", "forecast=profile", "forecast.path={short}"],
+         "uamdac: error: forecast.path: short.csv does not match the horizon (120 slots from "
+         "04:00): CC-SV CC->SV: 24 of the 120 slots have no row (first: slot 96)"),
     ],
-)
+)  # fmt: skip
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):
+    for name, slots in (("today", 120), ("short", 96)):  # demand files: a full day and 96 slots
+        rows = [(d, s, 3) for d in ("CC->SV", "SV->CC") for s in range(slots)]
+        frame = pd.DataFrame(rows, columns=["direction", "slot", "aircraft"])
+        frame.to_csv(tmp_path / f"{name}.csv", index=False)
     out = tmp_path / "run"
-    proc = uamdac(*args, f"hydra.run.dir={out}")
+    args = [a.format(today="today.csv", short="short.csv") for a in args]
+    proc = uamdac(*args, f"hydra.run.dir={out}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], proc.stderr

@@ -9,7 +9,7 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 
 from uamdac.app import typed_config
-from uamdac.config import Config, CorridorConfig, ProfileDemandConfig
+from uamdac.config import Config, CorridorConfig, NoisyForecastConfig, ProfileDemandConfig
 from uamdac.errors import ConfigError
 
 GROUPS = ("demand", "corridor", "policy", "forecast", "solver", "evaluate")
@@ -78,12 +78,35 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["solver.time_limit_seconds=0"], r"^solver.time_limit_seconds: must be > 0"),
         (["demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
         (["demand=series"], r"^demand.path: .*missing mandatory value"),
+        (["policy.rolling.replan_slots=0"],
+         r"^policy.rolling.replan_slots: must be an integer >= 1, got 0$"),
+        (["policy.rolling.replan_slots=4", "policy.rolling.horizon_slots=3"],
+         r"^policy.rolling.horizon_slots: must be >= policy.rolling.replan_slots=4 .*got 3$"),
+        (["forecast.sigma0=-0.1"], r"^forecast.sigma0: must be >= 0, got -0.1$"),
+        (["forecast.growth_per_hour=-0.5"], r"^forecast.growth_per_hour: must be >= 0"),
+        (["forecast=profile", "forecast.seed_offset=0"], r"^forecast.seed_offset: must be >= 1"),
+        (["demand=series", "demand.path=d.csv", "forecast=profile"],
+         r"^forecast.path: forecast=profile needs a second demand file here"),
     ],
 )  # fmt: skip
 def test_bad_values_are_one_line_errors_naming_the_key(overrides, message):
     with pytest.raises(ConfigError, match=message) as err:
         typed_config(compose_cfg(overrides))
     assert "\n" not in str(err.value)
+
+
+def test_the_rolling_and_forecast_defaults():
+    config = typed_config(compose_cfg())
+    assert "rolling" in config.policy.names
+    assert (config.policy.rolling.replan_slots, config.policy.rolling.horizon_slots) == (1, 18)
+    assert isinstance(config.forecast, NoisyForecastConfig)
+    assert (config.forecast.sigma0, config.forecast.growth_per_hour) == (0.1, 0.1)
+    assert config.evaluate.mode == "as_scheduled"
+
+
+def test_an_unknown_forecast_fails_at_composition_listing_the_options():
+    with pytest.raises(ConfigCompositionException, match="forecast/nope"):
+        compose_cfg(["forecast=nope"])
 
 
 def test_a_typo_or_wrong_type_fails_at_composition():

@@ -105,3 +105,28 @@ def test_a_corridor_set_solves_each_corridor():
     assert (dyn["status"] == "optimal").all()
     np.testing.assert_allclose(dyn["objective"], dyn["solver_objective"], atol=1e-6)
     assert dyn.loc["TV-SF", "lanes"] == 4 and dyn.loc["TV-SF", "tau"] == 1
+
+
+def test_enforcement_leaves_flush_feasible_schedules_and_corrects_the_flush_blind(default_tables):
+    sched = default_tables.schedule
+    columns = [c for c in sched.columns if c != "mode"]
+
+    def rows(mode, policy):
+        part = sched[(sched["mode"] == mode) & (sched["policy"] == policy)]
+        return part[columns].reset_index(drop=True)
+
+    for policy in ("dynamic", "rolling", "fixed_split"):  # they respect (2): unchanged
+        pd.testing.assert_frame_equal(rows("flush_enforced", policy), rows("as_scheduled", policy))
+    metrics = default_tables.metrics.set_index(["mode", "policy"])
+    assert (metrics.loc["flush_enforced", "flush_violations"] == 0).all()
+    for policy in ("greedy", "fixed_asymmetric"):  # flush-blind: lanes go dark, service drops
+        enforced, written = (
+            metrics.loc[("flush_enforced", policy)],
+            metrics.loc[("as_scheduled", policy)],
+        )
+        assert written["flush_violations"] > 0
+        assert enforced["served"] < written["served"]
+        assert enforced["shortfall"] > written["shortfall"]
+        assert (
+            rows("flush_enforced", policy)["lanes"] <= rows("as_scheduled", policy)["lanes"]
+        ).all()

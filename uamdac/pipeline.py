@@ -63,6 +63,7 @@ def config_columns(config: Config) -> dict[str, Any]:
     """Every scalar config value as ``group.key`` -> value (the columns a sweep pivots on)."""
     flat: dict[str, Any] = {
         "demand.source": type(config.demand).source,
+        "forecast.name": type(config.forecast).name,
         "solver.name": type(config.solver).name,
     }
 
@@ -75,7 +76,7 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "corridor", "policy", "solver", "evaluate", "horizon"):
+    for group in ("demand", "corridor", "policy", "forecast", "solver", "evaluate", "horizon"):
         walk(group, getattr(config, group))
     return flat
 
