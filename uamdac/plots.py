@@ -122,3 +122,57 @@ def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
     return written
+
+
+def forecast_degradation(
+    results: pd.DataFrame,
+    path: Path,
+    error: str = "forecast.sigma0",
+    lines: str = "policy.rolling.horizon_slots",
+) -> Path:
+    """The forecast sweep: rolling's shortfall and deactivations against forecast error (one
+    line per look-ahead H), with dynamic's perfect-foresight day as a dashed reference.
+
+    ``results`` is a sweep's gathered metrics rows (``results.parquet``). Rows are taken in
+    the ``as_scheduled`` mode (rolling respects (2), so both modes agree), summed over the
+    corridors of each run, and averaged over every other key that varies between runs (noise
+    seeds): a point is the mean, its bar the range. Lines are nudged apart along x so that
+    equal values stay visible."""
+    rows = results[results["mode"] == "as_scheduled"]
+    varying = [c for c in rows.columns if "." in c and rows[c].nunique(dropna=False) > 1]
+    keys = list(dict.fromkeys([error, lines, *varying]))
+    runs = (
+        rows.groupby(["policy", *keys], dropna=False)[["shortfall", "deactivations"]]
+        .sum()
+        .reset_index()
+    )
+    rolling = runs[runs["policy"] == "rolling"]
+    dynamic = runs[runs["policy"] == "dynamic"]
+    horizons = sorted(rolling[lines].unique())
+    colours = dict(zip(horizons, sns.color_palette("viridis", len(horizons)), strict=True))
+    slot_minutes = rows["horizon.slot_minutes"].iloc[0] if "horizon.slot_minutes" in rows else 0
+    span = float(rolling[error].max() - rolling[error].min()) or 1.0
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    panels = [("shortfall", "shortfall (aircraft)"), ("deactivations", "deactivations")]
+    for ax, (column, title) in zip(axes, panels, strict=True):
+        for n, h in enumerate(horizons):
+            stats = rolling[rolling[lines] == h].groupby(error)[column].agg(["mean", "min", "max"])
+            x = stats.index.to_numpy(float) + (n - (len(horizons) - 1) / 2) * 0.012 * span
+            hours = f" ({h * slot_minutes / 60:g} h)" if slot_minutes else ""
+            ax.errorbar(
+                x, stats["mean"], yerr=[stats["mean"] - stats["min"], stats["max"] - stats["mean"]],
+                fmt="o-", ms=4, capsize=3, color=colours[h], label=f"rolling, H = {h}{hours}",
+            )  # fmt: skip
+        if not dynamic.empty:
+            ax.axhline(dynamic[column].mean(), color="black", ls="--", lw=1,
+                       label="dynamic (whole day known)")  # fmt: skip
+        ax.set_xlabel(f"forecast error {error} (log-scale spread at lead 0)")
+        ax.set_title(title)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=8)
+    growth = "forecast.growth_per_hour"
+    constant = growth in rows and rows[growth].nunique() == 1
+    more = f"; sigma grows by {rows[growth].iloc[0]:g} per hour of lead" if constant else ""
+    fig.suptitle(f"Rolling horizon under forecast error{more} (mean over seeds, bar = range)")
+    fig.tight_layout()
+    return save(fig, path)
