@@ -47,5 +47,5 @@ def run(repeats: int) -> list[Row]:
             "HiGHS via Pyomo, reused instance",
             median_seconds(warm, repeats),
         ),
-        Row("default run (in-process)", "demand + 4 policies + evaluate", whole),
+        Row("default run (in-process)", "demand + 5 policies + evaluate (2 modes)", whole),
     ]
