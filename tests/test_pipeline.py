@@ -130,3 +130,15 @@ def test_enforcement_leaves_flush_feasible_schedules_and_corrects_the_flush_blin
         assert (
             rows("flush_enforced", policy)["lanes"] <= rows("as_scheduled", policy)["lanes"]
         ).all()
+
+
+def test_evaluate_mode_picks_the_printed_table():
+    from uamdac.pipeline import format_summary
+
+    config = typed_config(compose_cfg(["evaluate.mode=flush_enforced", "policy.names=[greedy]"]))
+    tables = run(config)
+    assert set(tables.metrics["mode"]) == {"as_scheduled", "flush_enforced"}  # both written
+    assert list(tables.summary["mode"]) == ["flush_enforced"]
+    assert tables.summary["flush_violations"].iloc[0] == 0
+    printed = format_summary(tables.summary)
+    assert printed.startswith("evaluate.mode=flush_enforced: lanes reversed inside")

@@ -79,7 +79,8 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     fig.legend(
         handles, labels, loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, -0.04)
     )
-    fig.suptitle(f"Allocated capacity against demand, corridor {corridor}")
+    modes = ", ".join(dict.fromkeys(rows["mode"]))
+    fig.suptitle(f"Allocated capacity against demand, corridor {corridor} ({modes})")
     fig.tight_layout()
     return save(fig, path)
 
@@ -104,7 +105,7 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
         ax.set_title(title, fontsize=10)
         ax.tick_params(axis="x", rotation=30, labelsize=8)
         ax.grid(axis="y", alpha=0.3)
-    fig.suptitle("Policy comparison on the same demand")
+    fig.suptitle(f"Policy comparison on the same demand ({', '.join(summary['mode'].unique())})")
     fig.tight_layout()
     return save(fig, path)
 
