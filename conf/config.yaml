@@ -25,15 +25,18 @@ hydra:
     app_name: uamdac
     header: |
       uamdac: dynamic lane allocation in urban-air-mobility corridors.
-      Scores the dynamic MILP and the baselines on one day of airspace demand and writes
-      demand.parquet, schedule.parquet, metrics.parquet and figures into the run folder.
+      Scores the dynamic MILP, its rolling-horizon re-solve on a forecast and the baselines on
+      one day of airspace demand and writes demand.parquet, schedule.parquet, metrics.parquet
+      and figures into the run folder.
     footer: |
       Examples:
-        python -m uamdac                                    # the default day, four policies
+        python -m uamdac                                    # the default day, five policies
         python -m uamdac corridor.lanes=8 corridor.tau=3 corridor.capacity=6
         python -m uamdac policy.c_s=0.5 policy.names=[dynamic,greedy]
         python -m uamdac demand=series demand.path=my_demand.csv
         python -m uamdac corridor=pair                      # a two-corridor set
+        python -m uamdac forecast.sigma0=0.3 policy.rolling.horizon_slots=36
+        python -m uamdac evaluate.mode=flush_enforced       # print what is really deliverable
         python -m uamdac --cfg job                          # print the resolved config
       Keys and their meaning: README.md, section "Configuration".
     template: |

@@ -74,8 +74,8 @@ def enforce_flush(y: np.ndarray, corridor: Corridor) -> np.ndarray:
     dark and the result is y itself."""
     y = np.asarray(y, dtype=np.int64)
     realized = np.zeros_like(y)
-    # deactivations, both directions summed, with the tau-1 history slots in front: the flush
-    # window of slot t is deactivated[t : t + tau]
+    # realized deactivations, both directions summed, behind the tau-1 history slots; the flush
+    # window of slot t is the tau entries ending at offset + t
     deactivated = np.concatenate([corridor.flushing_history(), np.zeros(y.shape[1], np.int64)])
     offset = deactivated.size - y.shape[1]
     previous = np.asarray(corridor.y0, np.int64)
