@@ -10,11 +10,11 @@ import pytest
 from conftest import ROOT
 
 SCHEDULE_COLUMNS = set(
-    "policy corridor direction slot time lanes activated deactivated capacity demand served "
+    "mode policy corridor direction slot time lanes activated deactivated capacity demand served "
     "shortfall waste".split()
 )
 METRIC_COLUMNS = set(
-    "policy corridor lanes capacity tau shortfall shortfall_rate waste deactivations "
+    "mode policy corridor lanes capacity tau shortfall shortfall_rate waste deactivations "
     "mean_utilization served flush_violations objective solver status termination "
     "solver_objective bound gap build_seconds solve_seconds".split()
 )
@@ -35,8 +35,9 @@ def test_default_run_writes_the_run_folder(tmp_path):
     out = tmp_path / "run"
     proc = uamdac(f"hydra.run.dir={out}")
     assert proc.returncode == 0, proc.stderr
-    for policy in ("dynamic", "fixed_split", "fixed_asymmetric", "greedy"):
+    for policy in ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling"):
         assert policy in proc.stdout
+    assert "evaluate.mode=as_scheduled" in proc.stdout
     assert "shortfall" in proc.stdout and "utilization" in proc.stdout
     for name in ("demand.parquet", "schedule.parquet", "metrics.parquet",
                  "capacity_vs_demand.png", "comparison.png", ".hydra/config.yaml"):  # fmt: skip
@@ -45,7 +46,8 @@ def test_default_run_writes_the_run_folder(tmp_path):
     assert set(pd.read_parquet(out / "schedule.parquet").columns) >= SCHEDULE_COLUMNS
     metrics = pd.read_parquet(out / "metrics.parquet")
     assert set(metrics.columns) >= METRIC_COLUMNS
-    assert len(metrics) == 4
+    assert len(metrics) == 2 * 5  # both evaluation modes x five policies
+    assert set(metrics["mode"]) == {"as_scheduled", "flush_enforced"}
     assert set(pd.read_parquet(out / "demand.parquet").columns) >= {
         "corridor",
         "direction",
@@ -94,11 +96,24 @@ def test_cfg_job_prints_the_resolved_config():
             ["solver=dp", "solver.max_transitions=100"],
             "uamdac: error: solver.max_transitions: corridor CC-SV (L=6, tau=2) needs 2352",
         ),
+        (["policy.rolling.replan_slots=0"], "uamdac: error: policy.rolling.replan_slots: must be"),
+        (["policy.rolling.horizon_slots=2", "policy.rolling.replan_slots=3"],
+         "uamdac: error: policy.rolling.horizon_slots: must be >= policy.rolling.replan_slots=3"),
+        (["forecast.sigma0=-1"], "uamdac: error: forecast.sigma0: must be >= 0, got -1.0"),
+        (["forecast=nope"], "Could not find 'forecast/nope' (available: noisy, oracle, profile)"),
+        (["demand=series", "demand.path={today}", "forecast=profile", "forecast.path={short}"],
+         "uamdac: error: forecast.path: short.csv does not match the horizon (120 slots from "
+         "04:00): CC-SV CC->SV: 24 of the 120 slots have no row (first: slot 96)"),
     ],
-)
+)  # fmt: skip
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):
+    for name, slots in (("today", 120), ("short", 96)):  # demand files: a full day and 96 slots
+        rows = [(d, s, 3) for d in ("CC->SV", "SV->CC") for s in range(slots)]
+        frame = pd.DataFrame(rows, columns=["direction", "slot", "aircraft"])
+        frame.to_csv(tmp_path / f"{name}.csv", index=False)
     out = tmp_path / "run"
-    proc = uamdac(*args, f"hydra.run.dir={out}")
+    args = [a.format(today="today.csv", short="short.csv") for a in args]
+    proc = uamdac(*args, f"hydra.run.dir={out}", cwd=tmp_path)
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and message in lines[0], proc.stderr

@@ -22,8 +22,12 @@ def by_policy(tables):
     return tables.summary.set_index("policy")
 
 
+def metrics_of(tables, mode="as_scheduled"):
+    return tables.metrics[tables.metrics["mode"] == mode]
+
+
 def test_dynamic_objective_equals_its_evaluated_score(default_tables):
-    m = default_tables.metrics.set_index("policy").loc["dynamic"]
+    m = metrics_of(default_tables).set_index("policy").loc["dynamic"]
     assert m["status"] == "optimal" and m["gap"] == 0
     assert m["objective"] == pytest.approx(m["solver_objective"], abs=1e-6)
     assert m["objective"] == pytest.approx(
@@ -56,17 +60,19 @@ def test_fixed_baselines_are_scored_exactly(default_tables):
 
 def test_tables_are_tidy_and_balanced(default_tables):
     sched = default_tables.schedule
-    assert len(sched) == 4 * 2 * 120
+    assert len(sched) == 2 * 5 * 2 * 120  # modes x policies x directions x slots
     assert (sched["served"] + sched["shortfall"] == sched["demand"]).all()
     assert (sched["served"] + sched["waste"] == sched["capacity"]).all()
     demand_total = default_tables.demand["aircraft"].sum()
-    for _, part in sched.groupby("policy"):
+    for _, part in sched.groupby(["mode", "policy"]):
         assert part["demand"].sum() == demand_total
     metrics = default_tables.metrics
     for column in ("lanes", "capacity", "tau", "corridor.lanes", "policy.c_u", "demand.seed",
                    "solver", "status", "gap", "build_seconds", "solve_seconds"):  # fmt: skip
         assert column in metrics.columns
-    assert list(metrics["policy"]) == ["dynamic", "fixed_split", "fixed_asymmetric", "greedy"]
+    policies = ["dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling"]
+    assert list(metrics["policy"]) == policies * 2
+    assert list(metrics["mode"]) == ["as_scheduled"] * 5 + ["flush_enforced"] * 5
 
 
 def test_the_same_config_gives_the_same_tables(default_tables):
@@ -93,8 +99,46 @@ def test_milp_never_above_a_flush_feasible_baseline(seed):
 
 def test_a_corridor_set_solves_each_corridor():
     tables = run(typed_config(compose_cfg(["corridor=pair"])))
-    dyn = tables.metrics[tables.metrics["policy"] == "dynamic"].set_index("corridor")
+    metrics = metrics_of(tables)
+    dyn = metrics[metrics["policy"] == "dynamic"].set_index("corridor")
     assert set(dyn.index) == {"CC-SV", "TV-SF"}
     assert (dyn["status"] == "optimal").all()
     np.testing.assert_allclose(dyn["objective"], dyn["solver_objective"], atol=1e-6)
     assert dyn.loc["TV-SF", "lanes"] == 4 and dyn.loc["TV-SF", "tau"] == 1
+
+
+def test_enforcement_leaves_flush_feasible_schedules_and_corrects_the_flush_blind(default_tables):
+    sched = default_tables.schedule
+    columns = [c for c in sched.columns if c != "mode"]
+
+    def rows(mode, policy):
+        part = sched[(sched["mode"] == mode) & (sched["policy"] == policy)]
+        return part[columns].reset_index(drop=True)
+
+    for policy in ("dynamic", "rolling", "fixed_split"):  # they respect (2): unchanged
+        pd.testing.assert_frame_equal(rows("flush_enforced", policy), rows("as_scheduled", policy))
+    metrics = default_tables.metrics.set_index(["mode", "policy"])
+    assert (metrics.loc["flush_enforced", "flush_violations"] == 0).all()
+    for policy in ("greedy", "fixed_asymmetric"):  # flush-blind: lanes go dark, service drops
+        enforced, written = (
+            metrics.loc[("flush_enforced", policy)],
+            metrics.loc[("as_scheduled", policy)],
+        )
+        assert written["flush_violations"] > 0
+        assert enforced["served"] < written["served"]
+        assert enforced["shortfall"] > written["shortfall"]
+        assert (
+            rows("flush_enforced", policy)["lanes"] <= rows("as_scheduled", policy)["lanes"]
+        ).all()
+
+
+def test_evaluate_mode_picks_the_printed_table():
+    from uamdac.pipeline import format_summary
+
+    config = typed_config(compose_cfg(["evaluate.mode=flush_enforced", "policy.names=[greedy]"]))
+    tables = run(config)
+    assert set(tables.metrics["mode"]) == {"as_scheduled", "flush_enforced"}  # both written
+    assert list(tables.summary["mode"]) == ["flush_enforced"]
+    assert tables.summary["flush_violations"].iloc[0] == 0
+    printed = format_summary(tables.summary)
+    assert printed.startswith("evaluate.mode=flush_enforced: lanes reversed inside")

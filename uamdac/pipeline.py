@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from uamdac.config import AutoConfig, Config, DpConfig, HighsConfig
+from uamdac.config import EVALUATION_MODES, AutoConfig, Config, DpConfig, HighsConfig
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
 from uamdac.dp import DpBackend
@@ -41,7 +41,8 @@ class Tables:
     schedule: pd.DataFrame
     metrics: pd.DataFrame
     summary: pd.DataFrame
-    """Network-level totals per policy (the printed comparison; not written)."""
+    """Network-level totals per policy in ``evaluate.mode`` (the printed comparison; not
+    written)."""
     extra: dict[str, pd.DataFrame] = field(default_factory=dict)
 
     def files(self) -> dict[str, pd.DataFrame]:
@@ -72,6 +73,7 @@ def config_columns(config: Config) -> dict[str, Any]:
     """Every scalar config value as ``group.key`` -> value (the columns a sweep pivots on)."""
     flat: dict[str, Any] = {
         "demand.source": type(config.demand).source,
+        "forecast.name": type(config.forecast).name,
         "solver.name": type(config.solver).name,
     }
 
@@ -84,7 +86,7 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "corridor", "policy", "solver", "evaluate", "horizon"):
+    for group in ("demand", "corridor", "policy", "forecast", "solver", "evaluate", "horizon"):
         walk(group, getattr(config, group))
     return flat
 
@@ -98,16 +100,20 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         plan(name, demand.F, corridors, horizon, config, backend) for name in config.policy.names
     ]
     schedule = pd.concat(
-        [slot_table(o.policy, o.y, demand.F, corridors, horizon) for o in outcomes],
+        [
+            slot_table(o.policy, o.y, demand.F, corridors, horizon, mode)
+            for mode in EVALUATION_MODES
+            for o in outcomes
+        ],
         ignore_index=True,
     )
     weights = weights_of(config)
-    metrics = aggregate(schedule, ["policy", "corridor"], weights)
+    metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
     by_name = {c.name: c for c in corridors}
     for column in ("lanes", "capacity", "tau"):
         metrics.insert(
-            2, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
+            3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
         )
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
     rows = [solves.get((p, e)) for p, e in zip(metrics["policy"], metrics["corridor"], strict=True)]
@@ -124,11 +130,16 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
     for key, value in config_columns(config).items():
         metrics[key] = value
-    order = {name: n for n, name in enumerate(config.policy.names)}
-    metrics = metrics.sort_values("policy", key=lambda s: s.map(order), kind="stable")
+    order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
+    metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
-    summary = aggregate(schedule, ["policy"], weights)
-    seconds = metrics.groupby("policy")[["build_seconds", "solve_seconds"]].sum(min_count=1)
+    shown = schedule[schedule["mode"] == config.evaluate.mode]
+    summary = aggregate(shown, ["mode", "policy"], weights)
+    seconds = (
+        metrics[metrics["mode"] == config.evaluate.mode]
+        .groupby("policy")[["build_seconds", "solve_seconds"]]
+        .sum(min_count=1)
+    )
     summary = summary.merge(seconds, on="policy", how="left")
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
@@ -160,7 +171,8 @@ def write_tables(tables: Tables, outdir: Path) -> list[Path]:
 
 
 def format_summary(summary: pd.DataFrame) -> str:
-    """The compact comparison table printed at the end of a run."""
+    """The compact comparison table printed at the end of a run, under a line naming its mode
+    (metrics.parquet holds both)."""
     view = pd.DataFrame(
         {
             "policy": summary["policy"],
@@ -175,4 +187,9 @@ def format_summary(summary: pd.DataFrame) -> str:
             "solve s": summary["solve_seconds"].round(3),
         }
     )
-    return view.to_string(index=False, na_rep="-")
+    mode = summary["mode"].iloc[0]
+    note = {
+        "as_scheduled": "schedules scored as written",
+        "flush_enforced": "lanes reversed inside the flush window stay dark until it ends",
+    }[mode]
+    return f"evaluate.mode={mode}: {note}\n{view.to_string(index=False, na_rep='-')}"
