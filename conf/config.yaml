@@ -2,7 +2,8 @@
 # uamdac/config.py (where every default value and its meaning lives).
 defaults:
   - uamdac_schema
-  - demand: profile
+  - demand: synthetic
+  - dispatch: default
   - corridor: cc_sv
   - policy: default
   - solver: highs

@@ -153,6 +153,178 @@ class SeriesDemandConfig:
         require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
 
 
+ASSIGN_RULES = ("county", "radius")
+"""How trip ends are put in a region (``demand.assign``)."""
+
+
+@dataclass
+class TripDemandConfig:
+    """What the trip-level sources (``synthetic``, ``replica``) share: the market capture rate
+    and how trip ends are assigned to the two vertiport regions (CC, SV) of the network."""
+
+    pc: float = 0.3
+    """p_c: the fraction of addressable trips captured by UAM, taken as the top p_c by
+    travel-time advantage (never a trip with advantage <= 0)."""
+    assign: str = "county"
+    """How a trip end is put in a region: ``county`` (its block group's 5-digit state+county
+    FIPS prefix is in cc_counties or sv_counties) or ``radius`` (its nearest vertiport is
+    within radius_km). Either way it then uses the nearest vertiport of that region."""
+    cc_counties: list[str] = field(default_factory=lambda: ["06013"])
+    """County FIPS prefixes (state + county, 5 digits) of the Contra Costa region."""
+    sv_counties: list[str] = field(default_factory=lambda: ["06085"])
+    """County FIPS prefixes (state + county, 5 digits) of the Silicon Valley region."""
+    radius_km: float = 10.0
+    """With assign=radius: the great-circle distance within which a trip end belongs to the
+    region of its nearest vertiport."""
+
+    def validate(self, key: str = "demand") -> None:
+        require(0 < self.pc <= 1, f"{key}.pc", f"must be in (0, 1], got {self.pc}")
+        require(
+            self.assign in ASSIGN_RULES,
+            f"{key}.assign",
+            f"unknown rule {self.assign!r}; choose from {', '.join(ASSIGN_RULES)}",
+        )
+        for side in ("cc_counties", "sv_counties"):
+            prefixes = getattr(self, side)
+            require(len(prefixes) >= 1, f"{key}.{side}", "needs at least one county prefix")
+            for prefix in prefixes:
+                require(
+                    len(str(prefix)) == 5 and str(prefix).isdigit(),
+                    f"{key}.{side}",
+                    f"a county prefix is 5 digits (state + county FIPS), got {prefix!r}",
+                )
+        overlap = set(self.cc_counties) & set(self.sv_counties)
+        require(not overlap, f"{key}.sv_counties", f"{sorted(overlap)} is also in cc_counties")
+        require(self.radius_km > 0, f"{key}.radius_km", f"must be > 0, got {self.radius_km}")
+
+
+@dataclass
+class SyntheticDemandConfig(TripDemandConfig):
+    """``demand=synthetic``: a seeded weekday of disaggregate trips between Contra Costa and
+    Silicon Valley, with the columns of a Replica trip table (the embedded default).
+
+    Commuters make a morning trip to work and an afternoon return; reverse commuters do the
+    same the other way; other trips are spread thinly over the day. Drive times are free-flow
+    road time times a congestion factor that peaks with each direction's commute. The
+    defaults are calibrated to the paper's case study at p_c = 0.3, L = 6 (README).
+    """
+
+    source: ClassVar[str] = "synthetic"
+    seed: int = 1
+    """Seed of the day's trips (the vertiport and zone layout is fixed)."""
+    commuters: int = 9000
+    """People living in CC and working in SV (two trips each)."""
+    reverse_commuters: int = 2500
+    """People living in SV and working in CC (two trips each)."""
+    other_trips: int = 21700
+    """One-way non-commute trips between the regions (business, school, personal), either
+    direction, through the day."""
+    detour_factor: float = 1.3
+    """Road kilometres per great-circle kilometre."""
+    free_flow_kmh: float = 98.0
+    """Door-to-door driving speed over road kilometres with no congestion."""
+    am_delay: float = 0.12
+    """Extra drive time, as a fraction of free-flow time, at the peak of the SV-bound
+    morning commute."""
+    pm_delay: float = 0.37
+    """Extra drive time, as a fraction of free-flow time, at the peak of the CC-bound
+    afternoon return."""
+    drive_spread: float = 0.36
+    """Standard deviation of the log-normal factor that spreads drive times from trip to
+    trip."""
+
+    def validate(self, key: str = "demand") -> None:
+        super().validate(key)
+        for name in ("commuters", "reverse_commuters", "other_trips"):
+            value = getattr(self, name)
+            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+        require(
+            self.commuters + self.reverse_commuters + self.other_trips > 0,
+            f"{key}.commuters",
+            "the day needs at least one trip",
+        )
+        require(
+            self.detour_factor >= 1,
+            f"{key}.detour_factor",
+            f"must be >= 1 (road distance is at least the great circle), got {self.detour_factor}",
+        )
+        require(
+            self.free_flow_kmh > 0, f"{key}.free_flow_kmh", f"must be > 0, got {self.free_flow_kmh}"
+        )
+        for name in ("am_delay", "pm_delay", "drive_spread"):
+            value = getattr(self, name)
+            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+
+
+@dataclass
+class ReplicaDemandConfig(TripDemandConfig):
+    """``demand=replica``: a Replica trip export (CSV or parquet), one row per trip.
+
+    Reads start_time, duration_minutes, origin_bgrp / destination_bgrp and their _lat / _lng
+    (or the Studio aliases, README); trips not between the two regions are dropped and counted.
+    """
+
+    source: ClassVar[str] = "replica"
+    path: str = MISSING
+    """The trip file (.csv or .parquet), relative to the directory the command runs in."""
+
+    def validate(self, key: str = "demand") -> None:
+        super().validate(key)
+        require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
+
+
+# --------------------------------------------------------------------------- dispatch
+
+
+@dataclass
+class DispatchConfig:
+    """The UAM service between the vertiports: the boarding queue and the flight model.
+
+    Used by the trip-level demand sources (synthetic, replica); profile and series demand
+    already are aircraft and ignore it.
+    """
+
+    cap: int = 4
+    """CAP: seats per aircraft."""
+    min_load: int = 3
+    """MIN_LOAD: the fewest passengers a partly filled aircraft leaves with."""
+    max_wait_slots: int = 1
+    """W: a passenger not boarded within W slots after the arrival slot spills to driving."""
+    cruise_kmh: float = 240.0
+    """Cruise speed of the aircraft (great-circle distance between vertiports)."""
+    climb_minutes: float = 3.0
+    """Take-off and climb to cruise; also the start of the vertiport-to-corridor offset."""
+    descent_minutes: float = 3.0
+    """Descent and landing."""
+    processing_minutes: float = 12.0
+    """Check-in, security and boarding at the origin vertiport."""
+    access_kmh: float = 25.0
+    """First- and last-mile (ride-hail) speed in great-circle km per hour, road detour and
+    pick-up included."""
+    spill_counts_wait: bool = False
+    """Spilled passengers drive; true adds the minutes they spent at the vertiport before
+    giving up (or before their flight was rejected) to their door-to-door time."""
+
+    def validate(self, key: str = "dispatch") -> None:
+        require(self.cap >= 1, f"{key}.cap", f"must be an integer >= 1, got {self.cap}")
+        require(
+            1 <= self.min_load <= self.cap,
+            f"{key}.min_load",
+            f"must be in [1, cap={self.cap}], got {self.min_load}",
+        )
+        require(
+            self.max_wait_slots >= 0,
+            f"{key}.max_wait_slots",
+            f"must be >= 0, got {self.max_wait_slots}",
+        )
+        for name in ("cruise_kmh", "access_kmh"):
+            value = getattr(self, name)
+            require(value > 0, f"{key}.{name}", f"must be > 0, got {value}")
+        for name in ("climb_minutes", "descent_minutes", "processing_minutes"):
+            value = getattr(self, name)
+            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+
+
 # --------------------------------------------------------------------------- corridors
 
 
@@ -406,6 +578,7 @@ class Config:
     """The composed configuration of one run."""
 
     demand: Any = MISSING
+    dispatch: DispatchConfig = MISSING
     corridor: CorridorConfig = MISSING
     policy: PolicyConfig = MISSING
     solver: Any = MISSING
@@ -423,6 +596,7 @@ class Config:
         """Check every range a type cannot express; raise :class:`ConfigError` on the first."""
         self.horizon.validate()
         self.demand.validate()
+        self.dispatch.validate()
         self.corridor.validate(self.slots)
         self.policy.validate()
         if "fixed_asymmetric" in self.policy.names:
@@ -453,6 +627,9 @@ def register_configs() -> None:
     cs.store(name="uamdac_schema", node=Config)
     cs.store(group="demand", name="profile", node=ProfileDemandConfig)
     cs.store(group="demand", name="series", node=SeriesDemandConfig)
+    cs.store(group="demand", name="synthetic", node=SyntheticDemandConfig)
+    cs.store(group="demand", name="replica", node=ReplicaDemandConfig)
+    cs.store(group="dispatch", name="default", node=DispatchConfig)
     cs.store(group="corridor", name="cc_sv", node=CorridorConfig)
     cs.store(group="policy", name="default", node=PolicyConfig)
     cs.store(group="solver", name="highs", node=HighsConfig)

@@ -1,19 +1,44 @@
 """Demand sources: each turns its config into the airspace demand F[e, d, t] of a run.
 
 A source returns an :class:`AirspaceDemand`: one ``(2, T)`` integer array per corridor
-(row 0 a→b, row 1 b→a) plus any tables of its own that the run should write.
+(row 0 a→b, row 1 b→a) plus any tables of its own that the run should write. The trip-level
+sources (``synthetic``, ``replica``) also return the :class:`Itinerary` behind F, the
+passenger → flight → slot link that the passenger-level metrics need.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from uamdac.config import Config
+from uamdac.config import Config, DispatchConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.errors import ConfigError
+
+
+@dataclass(frozen=True)
+class Itinerary:
+    """Trip-level demand behind F: who was captured, who flew on which flight, which slot
+    each flight enters the corridor in (:mod:`uamdac.demand.trips`)."""
+
+    corridor: str
+    """The corridor the trips feed (the one joining CC and SV)."""
+    trips: pd.DataFrame
+    """One row per addressable trip, ``passenger_id`` = row: the trip's columns, its regions
+    and vertiports, its UAM legs and advantage in minutes, its capture rank and flag."""
+    passengers: pd.DataFrame
+    """One row per captured passenger: passenger_id, arrival_minute, arrival_slot,
+    leave_slot, flight_id (-1 unless boarded), spill_reason ('' when boarded, else 'wait'
+    or 'closed')."""
+    flights: pd.DataFrame
+    """One row per flight: flight_id, direction (0 a→b, 1 b→a), vertiports, dispatch_slot,
+    entry_minute, entry_slot, passengers."""
+    counts: dict[str, int]
+    """trips_read, between_regions, outside_horizon, addressable, positive_advantage,
+    captured."""
 
 
 @dataclass(frozen=True)
@@ -24,6 +49,8 @@ class AirspaceDemand:
     source: str
     tables: dict[str, pd.DataFrame] = field(default_factory=dict)
     """Extra tidy tables a source wants written beside demand.parquet (name -> frame)."""
+    itinerary: Itinerary | None = None
+    """The trip-level link behind F (trip-level sources only)."""
 
     def frame(self, corridors: tuple[Corridor, ...], horizon: Horizon) -> pd.DataFrame:
         """The tidy ``demand.parquet`` table: corridor, direction, slot, time, aircraft."""
@@ -45,14 +72,28 @@ class AirspaceDemand:
         return pd.concat(parts, ignore_index=True)
 
 
+def generate_demand(
+    demand: Any, dispatch: DispatchConfig, horizon: Horizon, corridors: tuple[Corridor, ...]
+) -> AirspaceDemand:
+    """F (and the trip-level itinerary) from the demand and dispatch configs alone: a pure
+    function of its arguments, so a sweep can memoise it across runs that differ only in
+    corridor lanes, policies or weights. ``profile`` and ``series`` ignore ``dispatch``."""
+    from uamdac.demand import profile, replica, series, synthetic
+
+    sources = {
+        "profile": lambda: profile.generate(demand, horizon, corridors),
+        "series": lambda: series.load(demand, horizon, corridors),
+        "synthetic": lambda: synthetic.generate(demand, dispatch, horizon, corridors),
+        "replica": lambda: replica.load(demand, dispatch, horizon, corridors),
+    }
+    source = type(demand).source
+    if source not in sources:
+        raise ConfigError(f"demand: unknown source {source!r}; choose from {', '.join(sources)}")
+    return sources[source]()
+
+
 def load_demand(
     config: Config, horizon: Horizon, corridors: tuple[Corridor, ...]
 ) -> AirspaceDemand:
-    """Dispatch on the ``demand`` group's option."""
-    from uamdac.demand import profile, series
-
-    sources = {"profile": profile.generate, "series": series.load}
-    source = type(config.demand).source
-    if source not in sources:
-        raise ConfigError(f"demand: unknown source {source!r}; choose from {', '.join(sources)}")
-    return sources[source](config.demand, horizon, corridors)
+    """The demand of a run: :func:`generate_demand` on the run's demand and dispatch groups."""
+    return generate_demand(config.demand, config.dispatch, horizon, corridors)

@@ -16,37 +16,10 @@ import pandas as pd
 from uamdac.config import SeriesDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import AirspaceDemand
+from uamdac.demand.files import first_bad, read_table, show
 from uamdac.errors import DemandError
 
 REQUIRED = ("direction", "aircraft")
-
-
-def read_table(path: Path, key: str = "demand.path") -> pd.DataFrame:
-    """Read a CSV or parquet file, with a one-line error for a missing or unreadable file."""
-    if not path.is_file():
-        raise DemandError(f"{key}: file not found: {path}")
-    suffix = path.suffix.lower()
-    try:
-        if suffix == ".parquet":
-            return pd.read_parquet(path)
-        if suffix in (".csv", ".txt"):
-            return pd.read_csv(path, skipinitialspace=True)
-    except Exception as exc:
-        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
-        raise DemandError(f"{key}: cannot read {path}: {reason}") from None
-    raise DemandError(f"{key}: {path} is neither .csv nor .parquet")
-
-
-def _show(value: object) -> str:
-    """A cell as a user wrote it: strings quoted, numbers plain."""
-    if isinstance(value, str):
-        return repr(value)
-    return str(value.item() if isinstance(value, np.generic) else value)
-
-
-def _first_bad(mask: np.ndarray) -> int:
-    """1-based row number of the first True in ``mask``."""
-    return int(np.flatnonzero(mask)[0]) + 1
 
 
 def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
@@ -55,13 +28,13 @@ def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
         raw = pd.to_numeric(table["slot"], errors="coerce").to_numpy(float)
         bad = ~np.isfinite(raw) | (raw != np.round(raw))
         if bad.any():
-            row = _first_bad(bad)
-            value = _show(table["slot"].iloc[row - 1])
+            row = first_bad(bad)
+            value = show(table["slot"].iloc[row - 1])
             raise DemandError(f"{path} row {row}: slot must be an integer, got {value}")
         slots = raw.astype(np.int64)
         outside = (slots < 0) | (slots >= horizon.slots)
         if outside.any():
-            row = _first_bad(outside)
+            row = first_bad(outside)
             raise DemandError(
                 f"{path} row {row}: slot {slots[row - 1]} outside the horizon "
                 f"[0, {horizon.slots - 1}]"
@@ -71,13 +44,13 @@ def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
     parts = text.str.extract(r"^(\d{1,2}):(\d{2})(?::\d{2})?$")
     bad = parts.isna().any(axis=1).to_numpy()
     if bad.any():
-        row = _first_bad(bad)
+        row = first_bad(bad)
         raise DemandError(f"{path} row {row}: time must be HH:MM, got {text.iloc[row - 1]!r}")
     minutes = parts[0].astype(int).to_numpy() * 60 + parts[1].astype(int).to_numpy()
     slots = horizon.slot_of_minute(minutes)
     outside = (slots < 0) | (slots >= horizon.slots)
     if outside.any():
-        row = _first_bad(outside)
+        row = first_bad(outside)
         start, end = horizon.clock(0), horizon.clock(horizon.slots)
         raise DemandError(
             f"{path} row {row}: time {text.iloc[row - 1]} outside the horizon {start}-{end}"
@@ -112,10 +85,10 @@ def load(
     aircraft = pd.to_numeric(table["aircraft"], errors="coerce").to_numpy(float)
     bad = ~np.isfinite(aircraft) | (aircraft < 0) | (aircraft != np.round(aircraft))
     if bad.any():
-        row = _first_bad(bad)
+        row = first_bad(bad)
         raise DemandError(
             f"{path} row {row}: aircraft must be a non-negative integer, "
-            f"got {_show(table['aircraft'].iloc[row - 1])}"
+            f"got {show(table['aircraft'].iloc[row - 1])}"
         )
     slots = _slots(table, horizon, path)
 
@@ -123,7 +96,7 @@ def load(
     corridor_names = table["corridor"].astype(str).str.strip().to_numpy()
     unknown = ~np.isin(corridor_names, list(by_name))
     if unknown.any():
-        row = _first_bad(unknown)
+        row = first_bad(unknown)
         raise DemandError(
             f"{path} row {row}: unknown corridor {corridor_names[row - 1]!r}; "
             f"the corridor set is {', '.join(by_name)}"
@@ -142,7 +115,7 @@ def load(
         for label, d in labels.items():
             index[mine & (directions == label)] = d
     if (index < 0).any():
-        row = _first_bad(index < 0)
+        row = first_bad(index < 0)
         corridor = by_name[corridor_names[row - 1]]
         raise DemandError(
             f"{path} row {row}: unknown direction {directions[row - 1]!r} for corridor "

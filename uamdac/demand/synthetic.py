@@ -1,0 +1,150 @@
+"""``demand=synthetic``: a seeded weekday of disaggregate trips between Contra Costa and Silicon
+Valley with the columns of a Replica trip table (DESIGN §1), the embedded default.
+
+The generator is the source, not a stored file: the same config and seed give the same trips.
+Its structure, where the paper gives none (it used a real Replica day):
+
+* commuters live in a CC zone and work in an SV zone, both drawn by zone weight; they leave
+  for work between 05:00 and 10:00 and return between 14:00 and 19:30 (scaled Beta
+  distributions, the return longer and later-skewed); reverse commuters do the same the
+  other way; other trips pick a direction at random and leave uniformly in 06:00-22:00;
+* drive time = road km (great circle x ``detour_factor``) / ``free_flow_kmh``, times a
+  congestion factor 1 + delay x bump(t), the bump a Gaussian in the departure time centred
+  on the direction's commute peak (07:30 SV-bound, 17:15 CC-bound), plus 30 % of the other
+  direction's peak as counter-flow congestion, times a log-normal trip-to-trip spread (the
+  detours, stops and incidents a trip-level Replica duration carries).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+from uamdac.config import DispatchConfig, SyntheticDemandConfig
+from uamdac.corridors import Corridor, Horizon
+from uamdac.demand import AirspaceDemand
+from uamdac.demand.geography import haversine_km, zones
+from uamdac.demand.trips import build
+
+DATE = "2025-04-17"
+"""The representative Thursday of the paper (spring 2025)."""
+TIMEZONE = "America/Los_Angeles"
+KM_PER_MILE = 1.609344
+
+AM_WINDOW, AM_SHAPE = (4 * 60, 12 * 60), (2.5, 3.3)
+"""Departure window (minutes after midnight) and Beta(a, b) shape of the trip to work: mean
+07:27, standard deviation 91 minutes, 86 % of trips between 05:00 and 10:00."""
+PM_WINDOW, PM_SHAPE = (11 * 60, 23 * 60 + 30), (3.2, 3.4)
+"""The return home: mean 17:04, standard deviation 136 minutes, longer than the morning."""
+OTHER_WINDOW, OTHER_SHAPE = (5 * 60, 23 * 60 + 30), (1.5, 1.5)
+"""Non-commute trips: a broad daytime hump centred on 14:15, thin at either end."""
+AM_PEAK, AM_WIDTH = 7 * 60 + 30, 100.0
+"""Centre and standard deviation (minutes) of the SV-bound morning congestion bump."""
+PM_PEAK, PM_WIDTH = 17 * 60, 140.0
+"""Centre and standard deviation (minutes) of the CC-bound afternoon congestion bump."""
+COUNTER_FLOW = 0.3
+"""Share of a direction's peak delay felt by the opposite direction at the same time."""
+MODES = (("PRIVATE_AUTO", 0.85), ("CARPOOL", 0.12), ("ON_DEMAND_AUTO", 0.03))
+OTHER_PURPOSES = ("SHOP", "SOCIAL", "EAT", "RECREATION", "MAINTENANCE", "OTHER")
+
+
+def _window(rng: np.random.Generator, n: int, window: tuple[int, int], shape) -> np.ndarray:
+    lo, hi = window
+    return lo + (hi - lo) * rng.beta(*shape, size=n)
+
+
+def _bump(minute: np.ndarray, centre: float, width: float) -> np.ndarray:
+    return np.exp(-0.5 * ((minute - centre) / width) ** 2)
+
+
+def congestion(minute: np.ndarray, sv_bound: np.ndarray, demand: SyntheticDemandConfig):
+    """1 + the delay fraction at each departure minute for the trip's direction."""
+    am = demand.am_delay * _bump(minute, AM_PEAK, AM_WIDTH)
+    pm = demand.pm_delay * _bump(minute, PM_PEAK, PM_WIDTH)
+    return 1.0 + np.where(sv_bound, am + COUNTER_FLOW * pm, pm + COUNTER_FLOW * am)
+
+
+def clock_strings(minute: np.ndarray) -> np.ndarray:
+    """Replica's ``start_time`` text: ``yyyy-mm-dd hh:mm:ss America/Los_Angeles``."""
+    seconds = np.round(np.asarray(minute) * 60).astype(np.int64)
+    stamps = pd.Timestamp(DATE) + pd.to_timedelta(seconds, unit="s")
+    return (stamps.strftime("%Y-%m-%d %H:%M:%S") + f" {TIMEZONE}").to_numpy()
+
+
+def generate_trips(demand: SyntheticDemandConfig) -> pd.DataFrame:
+    """The day's trips as a Replica trip table (plus ``start_minute``), sorted by start."""
+    rng = np.random.default_rng(demand.seed)
+    zone = zones()
+    by_region = {r: np.flatnonzero(zone["region"].to_numpy() == r) for r in ("CC", "SV")}
+    weight = zone["weight"].to_numpy()
+
+    def draw(region: str, n: int) -> np.ndarray:
+        pool = by_region[region]
+        return rng.choice(pool, size=n, p=weight[pool])
+
+    origins, destinations, minutes, purposes, persons = [], [], [], [], []
+    person = 0
+    for home, work, n in (
+        ("CC", "SV", demand.commuters),
+        ("SV", "CC", demand.reverse_commuters),
+    ):
+        home_zone, work_zone = draw(home, n), draw(work, n)
+        ids = person + np.arange(n)
+        person += n
+        origins += [home_zone, work_zone]
+        destinations += [work_zone, home_zone]
+        minutes += [_window(rng, n, AM_WINDOW, AM_SHAPE), _window(rng, n, PM_WINDOW, PM_SHAPE)]
+        purposes += [np.full(n, "WORK"), np.full(n, "HOME")]
+        persons += [ids, ids]
+    n = demand.other_trips
+    to_sv = rng.random(n) < 0.5
+    cc, sv = draw("CC", n), draw("SV", n)
+    origins.append(np.where(to_sv, cc, sv))
+    destinations.append(np.where(to_sv, sv, cc))
+    minutes.append(_window(rng, n, OTHER_WINDOW, OTHER_SHAPE))
+    purposes.append(rng.choice(np.array(OTHER_PURPOSES), size=n))
+    persons.append(person + np.arange(n))
+
+    o, d = np.concatenate(origins), np.concatenate(destinations)
+    minute = np.round(np.concatenate(minutes) * 60) / 60  # Replica times are whole seconds
+    lat, lng = zone["lat"].to_numpy(), zone["lng"].to_numpy()
+    road_km = haversine_km(lat[o], lng[o], lat[d], lng[d]) * demand.detour_factor
+    sv_bound = zone["region"].to_numpy()[d] == "SV"
+    drive = (
+        60.0
+        * road_km
+        / demand.free_flow_kmh
+        * congestion(minute, sv_bound, demand)
+        * rng.lognormal(0.0, demand.drive_spread, size=o.size)
+    )
+    modes, shares = zip(*MODES, strict=True)
+    trips = pd.DataFrame(
+        {
+            "person_id": np.char.add("p", np.concatenate(persons).astype(str)),
+            "mode": rng.choice(np.array(modes), size=o.size, p=shares),
+            "travel_purpose": np.concatenate(purposes),
+            "start_minute": minute,
+            "duration_minutes": np.maximum(np.round(drive), 1).astype(np.int64),
+            "distance_miles": (road_km / KM_PER_MILE).round(2),
+            "origin_bgrp": zone["bgrp"].to_numpy()[o],
+            "origin_bgrp_lat": lat[o],
+            "origin_bgrp_lng": lng[o],
+            "destination_bgrp": zone["bgrp"].to_numpy()[d],
+            "destination_bgrp_lat": lat[d],
+            "destination_bgrp_lng": lng[d],
+        }
+    )
+    trips = trips.sort_values(["start_minute", "person_id"], kind="stable", ignore_index=True)
+    trips.insert(0, "activity_id", np.char.add("t", np.arange(len(trips)).astype(str)))
+    trips.insert(4, "start_time", clock_strings(trips["start_minute"].to_numpy()))
+    return trips
+
+
+def generate(
+    demand: SyntheticDemandConfig,
+    dispatch: DispatchConfig,
+    horizon: Horizon,
+    corridors: tuple[Corridor, ...],
+) -> AirspaceDemand:
+    """Generate the day, then capture, dispatch and corridor entry (:func:`trips.build`)."""
+    return build(generate_trips(demand), demand, dispatch, horizon, corridors, "synthetic")
