@@ -72,7 +72,8 @@ def test_overrides_reach_the_model(tmp_path):
 def test_help_lists_groups_and_examples():
     proc = uamdac("--help")
     assert proc.returncode == 0
-    for text in ("demand: profile, series", "corridor:", "policy:", "solver: highs", "Examples"):
+    for text in ("demand: profile, replica, series, synthetic", "dispatch: default", "corridor:",
+                 "policy:", "solver: highs", "Examples"):  # fmt: skip
         assert text in proc.stdout
 
 
@@ -89,7 +90,10 @@ def test_cfg_job_prints_the_resolved_config():
         (["corridor.lanes=2.5"], "uamdac: error: corridor.lanes: Value '2.5' of type 'float'"),
         (["corridor.lane=3"], "uamdac: error: corridor.lane: Key 'lane' not in 'CorridorConfig'"),
         (["demand=series", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
-        (["demand=nope"], "Could not find 'demand/nope' (available: profile, series)"),
+        (
+            ["demand=nope"],
+            "Could not find 'demand/nope' (available: profile, replica, series, synthetic)",
+        ),
     ],
 )
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):

@@ -9,10 +9,10 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 
 from uamdac.app import typed_config
-from uamdac.config import Config, CorridorConfig, ProfileDemandConfig
+from uamdac.config import Config, CorridorConfig, DispatchConfig, SyntheticDemandConfig
 from uamdac.errors import ConfigError
 
-GROUPS = ("demand", "corridor", "policy", "solver", "evaluate")
+GROUPS = ("demand", "dispatch", "corridor", "policy", "solver", "evaluate")
 
 
 def group_options() -> list[tuple[str, str]]:
@@ -24,7 +24,7 @@ def group_options() -> list[tuple[str, str]]:
 @pytest.mark.parametrize(("group", "option"), group_options())
 def test_every_group_option_composes_and_validates(group, option, tmp_path):
     overrides = [f"{group}={option}"]
-    if (group, option) == ("demand", "series"):
+    if (group, option) in (("demand", "series"), ("demand", "replica")):
         overrides.append(f"demand.path={tmp_path / 'd.csv'}")
     config = typed_config(compose_cfg(overrides))
     assert isinstance(config, Config)
@@ -32,7 +32,13 @@ def test_every_group_option_composes_and_validates(group, option, tmp_path):
 
 def test_the_defaults_are_the_papers():
     config = typed_config(compose_cfg())
-    assert isinstance(config.demand, ProfileDemandConfig)
+    assert isinstance(config.demand, SyntheticDemandConfig) and config.demand.pc == 0.3
+    assert isinstance(config.dispatch, DispatchConfig)
+    assert (config.dispatch.cap, config.dispatch.min_load, config.dispatch.max_wait_slots) == (
+        4,
+        3,
+        1,
+    )
     assert isinstance(config.corridor, CorridorConfig)
     assert (config.corridor.lanes, config.corridor.capacity, config.corridor.tau) == (6, 6, 2)
     assert (config.policy.c_u, config.policy.c_s, config.policy.c_w) == (1.0, 0.1, 0.01)
@@ -76,7 +82,7 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["horizon.slot_minutes=7"], r"^horizon.slot_minutes: 7 does not divide"),
         (["horizon.end=03:00"], r"^horizon.end: must be after"),
         (["solver.time_limit_seconds=0"], r"^solver.time_limit_seconds: must be > 0"),
-        (["demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
+        (["demand=profile", "demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
         (["demand=series"], r"^demand.path: .*missing mandatory value"),
     ],
 )  # fmt: skip

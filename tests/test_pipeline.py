@@ -92,7 +92,8 @@ def test_milp_never_above_a_flush_feasible_baseline(seed):
 
 
 def test_a_corridor_set_solves_each_corridor():
-    tables = run(typed_config(compose_cfg(["corridor=pair"])))
+    # the profile day gives every corridor of the set its own demand
+    tables = run(typed_config(compose_cfg(["demand=profile", "corridor=pair"])))
     dyn = tables.metrics[tables.metrics["policy"] == "dynamic"].set_index("corridor")
     assert set(dyn.index) == {"CC-SV", "TV-SF"}
     assert (dyn["status"] == "optimal").all()

@@ -16,6 +16,7 @@ from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import Config, load_config
 from uamdac.errors import ConfigError, UamdacError
+from uamdac.passengers import format_passengers
 from uamdac.pipeline import format_summary, run, write_tables
 
 log = logging.getLogger(__name__)
@@ -65,5 +66,7 @@ def execute(cfg: DictConfig | Config, outdir: Path) -> int:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     print(format_summary(tables.summary))
+    if passengers := format_passengers(tables.summary):
+        print(passengers)
     print(f"outputs: {outdir} ({', '.join(p.name for p in written)})")
     return 0

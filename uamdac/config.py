@@ -296,7 +296,7 @@ class DispatchConfig:
     """Take-off and climb to cruise; also the start of the vertiport-to-corridor offset."""
     descent_minutes: float = 3.0
     """Descent and landing."""
-    processing_minutes: float = 12.0
+    processing_minutes: float = 20.0
     """Check-in, security and boarding at the origin vertiport."""
     access_kmh: float = 25.0
     """First- and last-mile (ride-hail) speed in great-circle km per hour, road detour and

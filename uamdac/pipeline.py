@@ -1,4 +1,5 @@
-"""One run: demand → policies → evaluate → tidy tables, as a plain function of a config.
+"""One run: demand → policies → evaluate → passengers → tidy tables, as a plain function of a
+config.
 
 :func:`run` computes every table in memory and touches no file; :func:`write_tables` then
 writes them atomically, so a run that fails leaves no partial table behind.
@@ -21,6 +22,7 @@ from uamdac.corridors import setup
 from uamdac.demand import load_demand
 from uamdac.evaluate import aggregate, slot_table
 from uamdac.model import HighsBackend
+from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
 
 log = logging.getLogger(__name__)
@@ -74,7 +76,7 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "corridor", "policy", "solver", "evaluate", "horizon"):
+    for group in ("demand", "dispatch", "corridor", "policy", "solver", "evaluate", "horizon"):
         walk(group, getattr(config, group))
     return flat
 
@@ -112,6 +114,12 @@ def run(config: Config, backend: HighsBackend | None = None) -> Tables:
         ("solve_seconds", "solve_seconds"),
     ):
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
+    extra = dict(demand.tables)
+    if demand.itinerary is not None:
+        extra["passengers"], per_policy = passenger_outcomes(
+            demand.itinerary, schedule, horizon, config.dispatch
+        )
+        metrics = metrics.merge(per_policy, on=["policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
     order = {name: n for n, name in enumerate(config.policy.names)}
@@ -120,6 +128,8 @@ def run(config: Config, backend: HighsBackend | None = None) -> Tables:
     summary = aggregate(schedule, ["policy"], weights)
     seconds = metrics.groupby("policy")[["build_seconds", "solve_seconds"]].sum(min_count=1)
     summary = summary.merge(seconds, on="policy", how="left")
+    if demand.itinerary is not None:
+        summary = summary.merge(per_policy.drop(columns="corridor"), on="policy", how="left")
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
     return Tables(
@@ -127,7 +137,7 @@ def run(config: Config, backend: HighsBackend | None = None) -> Tables:
         schedule=schedule,
         metrics=metrics.reset_index(drop=True),
         summary=summary.reset_index(drop=True),
-        extra=demand.tables,
+        extra=extra,
     )
 
 

@@ -83,6 +83,31 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     return save(fig, path)
 
 
+def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Path) -> Path:
+    """Aircraft entering the corridor per slot and direction over the day (paper Fig. 4), with
+    K·L, what all lanes pointed one way can carry, as a dashed line."""
+    rows = demand[demand["corridor"] == corridor]
+    directions = list(dict.fromkeys(rows["direction"]))
+    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    fig, ax = plt.subplots(figsize=(11, 3.8))
+    for direction in directions:
+        part = rows[rows["direction"] == direction]
+        hours = clock_hours(part)
+        edges = np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+        aircraft = part["aircraft"].to_numpy()
+        label = f"{direction}: {aircraft.sum():,} aircraft, peak {aircraft.max()}/slot"
+        ax.stairs(aircraft, edges, color=palette[direction], fill=True, alpha=0.3)
+        ax.stairs(aircraft, edges, color=palette[direction], lw=1.4, label=label)
+    ax.axhline(ceiling, color="0.3", ls="--", lw=1.0, label=f"K·L = {ceiling}")
+    ax.set_ylabel("aircraft / slot")
+    _hour_axis(ax)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", frameon=False)
+    ax.set_title(f"Daily airspace demand, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
     """Shortfall, waste, deactivations and mean utilization per policy (paper Fig. 7)."""
     panels = [
@@ -109,11 +134,21 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
 
 
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
-    """The per-run figures: capacity against demand per corridor, and the comparison bars."""
+    """The per-run figures: airspace demand and capacity against demand per corridor, and the
+    comparison bars."""
     corridors = list(dict.fromkeys(tables.schedule["corridor"]))
+    ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
     written = []
     for corridor in corridors:
         suffix = "" if len(corridors) == 1 else f"_{corridor}"
+        written.append(
+            airspace_demand(
+                tables.demand,
+                corridor,
+                int(ceiling[corridor]),
+                outdir / f"airspace_demand{suffix}.png",
+            )
+        )
         written.append(
             capacity_vs_demand(
                 tables.schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png"
