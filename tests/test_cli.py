@@ -19,6 +19,16 @@ METRIC_COLUMNS = set(
     "solver_objective bound gap build_seconds solve_seconds".split()
 )
 
+PASSENGER_METRICS = set(
+    "passengers_captured passengers_spilled_dispatch passengers_spilled_corridor "
+    "passengers_served person_hours_saved mean_door_to_door_minutes "
+    "mean_door_to_door_minutes_no_uam".split()
+)
+PASSENGER_COLUMNS = set(
+    "policy passenger_id captured origin_vertiport destination_vertiport arrival_slot flight_id "
+    "outcome spill_reason door_to_door_minutes".split()
+)
+
 
 def uamdac(*args: str, cwd=ROOT) -> subprocess.CompletedProcess:
     return subprocess.run(
@@ -38,13 +48,20 @@ def test_default_run_writes_the_run_folder(tmp_path):
     for policy in ("dynamic", "fixed_split", "fixed_asymmetric", "greedy"):
         assert policy in proc.stdout
     assert "shortfall" in proc.stdout and "utilization" in proc.stdout
-    for name in ("demand.parquet", "schedule.parquet", "metrics.parquet",
+    for column in ("captured", "spilled at dispatch", "spilled at corridor", "person-h saved",
+                   "door-to-door min", "no-UAM min"):  # fmt: skip
+        assert column in proc.stdout
+    for name in ("demand.parquet", "schedule.parquet", "metrics.parquet", "trips.parquet",
+                 "flights.parquet", "passengers.parquet", "airspace_demand.png",
                  "capacity_vs_demand.png", "comparison.png", ".hydra/config.yaml"):  # fmt: skip
         path = out / name
         assert path.is_file() and path.stat().st_size > 0, name
     assert set(pd.read_parquet(out / "schedule.parquet").columns) >= SCHEDULE_COLUMNS
     metrics = pd.read_parquet(out / "metrics.parquet")
-    assert set(metrics.columns) >= METRIC_COLUMNS
+    assert set(metrics.columns) >= METRIC_COLUMNS | PASSENGER_METRICS
+    passengers = pd.read_parquet(out / "passengers.parquet")
+    assert set(passengers.columns) >= PASSENGER_COLUMNS
+    assert len(passengers) == 4 * len(pd.read_parquet(out / "trips.parquet"))
     assert len(metrics) == 4
     assert set(pd.read_parquet(out / "demand.parquet").columns) >= {
         "corridor",
@@ -83,6 +100,30 @@ def test_cfg_job_prints_the_resolved_config():
     assert "lanes: 6" in proc.stdout and "c_s: 0.1" in proc.stdout
 
 
+def test_a_replica_file_without_trips_between_the_regions_writes_no_table(tmp_path):
+    trips = tmp_path / "trips.csv"
+    pd.DataFrame(
+        {
+            "trip_start_time": ["2025-04-17 08:00:00 America/Los_Angeles"],
+            "trip_duration_minutes": [30],
+            "origin_bgrp_fips_2020": ["60133200001"],
+            "destination_bgrp_fips_2020": ["60133300001"],
+            "origin_bgrp_lat_2020": [37.97],
+            "origin_bgrp_lng_2020": [-122.03],
+            "destination_bgrp_lat_2020": [37.91],
+            "destination_bgrp_lng_2020": [-122.06],
+        }
+    ).to_csv(trips, index=False)
+    out = tmp_path / "run"
+    proc = uamdac("demand=replica", f"demand.path={trips}", f"hydra.run.dir={out}")
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert proc.stderr.strip() == (
+        f"uamdac: error: {trips}: no trip between the regions CC and SV among 1 trips "
+        "(demand.assign=county)"
+    )
+    assert not list(out.glob("*.parquet")) and not list(out.glob("*.png"))
+
+
 @pytest.mark.parametrize(
     ("args", "message"),
     [
@@ -90,12 +131,15 @@ def test_cfg_job_prints_the_resolved_config():
         (["corridor.lanes=2.5"], "uamdac: error: corridor.lanes: Value '2.5' of type 'float'"),
         (["corridor.lane=3"], "uamdac: error: corridor.lane: Key 'lane' not in 'CorridorConfig'"),
         (["demand=series", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
-        (
-            ["demand=nope"],
-            "Could not find 'demand/nope' (available: profile, replica, series, synthetic)",
-        ),
+        (["demand=nope"],
+         "Could not find 'demand/nope' (available: profile, replica, series, synthetic)"),
+        (["demand=replica", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
+        (["dispatch.min_load=5"], "uamdac: error: dispatch.min_load: must be in [1, cap=4], got 5"),
+        (["demand.pc=0"], "uamdac: error: demand.pc: must be in (0, 1], got 0"),
+        (["corridor.corridors=[{name: A-B, a: A, b: B}]"],
+         "uamdac: error: corridor.corridors: trip-level demand feeds exactly one corridor"),
     ],
-)
+)  # fmt: skip
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):
     out = tmp_path / "run"
     proc = uamdac(*args, f"hydra.run.dir={out}")

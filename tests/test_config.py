@@ -97,3 +97,29 @@ def test_a_typo_or_wrong_type_fails_at_composition():
         compose_cfg(["corridor.lane=3"])
     with pytest.raises(ConfigCompositionException):
         compose_cfg(["corridor.lanes=2.5"])
+
+
+@pytest.mark.parametrize(
+    ("overrides", "message"),
+    [
+        (["demand.pc=0"], r"^demand.pc: must be in \(0, 1\], got 0"),
+        (["demand.pc=1.5"], r"^demand.pc: must be in \(0, 1\], got 1.5"),
+        (["dispatch.min_load=5"], r"^dispatch.min_load: must be in \[1, cap=4\], got 5"),
+        (["dispatch.min_load=0"], r"^dispatch.min_load: must be in \[1, cap=4\], got 0"),
+        (["dispatch.cap=0"], r"^dispatch.cap: must be an integer >= 1, got 0"),
+        (["dispatch.max_wait_slots=-1"], r"^dispatch.max_wait_slots: must be >= 0, got -1"),
+        (["dispatch.cruise_kmh=0"], r"^dispatch.cruise_kmh: must be > 0"),
+        (["dispatch.processing_minutes=-5"], r"^dispatch.processing_minutes: must be >= 0"),
+        (["demand.assign=zip"], r"^demand.assign: unknown rule 'zip'; choose from county, radius"),
+        (["demand.cc_counties=[6013]"], r"^demand.cc_counties: a county prefix is 5 digits"),
+        (["demand.sv_counties=[06013]"], r"^demand.sv_counties: \['06013'\] is also in cc_"),
+        (["demand.commuters=-1"], r"^demand.commuters: must be >= 0"),
+        (["demand.detour_factor=0.5"], r"^demand.detour_factor: must be >= 1"),
+        (["demand=replica"], r"^demand.path: .*missing mandatory value"),
+        (["demand=replica", "demand.path=t.csv", "demand.pc=0"], r"^demand.pc: must be in"),
+    ],
+)  # fmt: skip
+def test_bad_trip_level_values_name_their_key(overrides, message):
+    with pytest.raises(ConfigError, match=message) as err:
+        typed_config(compose_cfg(overrides))
+    assert "\n" not in str(err.value)

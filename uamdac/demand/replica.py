@@ -130,7 +130,7 @@ def start_minutes(values: pd.Series, path: Path) -> np.ndarray:
     _bad_time(values, (dates.isna() & parts["date"].notna()).to_numpy(), path, "has no such date")
     days = (dates - dates.min()).dt.days.fillna(0).to_numpy(float)
     seconds = pd.to_numeric(parts["s"]).fillna(0.0).to_numpy(float)
-    return days * 1440 + hours * 60 + mins + seconds / 60
+    return (days * 86400 + hours * 3600 + mins * 60 + seconds) / 60
 
 
 def read_trips(demand: ReplicaDemandConfig) -> tuple[pd.DataFrame, Path]:

@@ -33,9 +33,10 @@ KM_PER_MILE = 1.609344
 
 AM_WINDOW, AM_SHAPE = (4 * 60, 12 * 60), (2.5, 3.3)
 """Departure window (minutes after midnight) and Beta(a, b) shape of the trip to work: mean
-07:27, standard deviation 91 minutes, 86 % of trips between 05:00 and 10:00."""
+07:25, standard deviation 91 minutes, 91 % of trips between 05:00 and 10:00."""
 PM_WINDOW, PM_SHAPE = (11 * 60, 23 * 60 + 30), (3.2, 3.4)
-"""The return home: mean 17:04, standard deviation 136 minutes, longer than the morning."""
+"""The return home: mean 17:04, standard deviation 136 minutes (75 % between 14:00 and 19:30),
+longer than the morning."""
 OTHER_WINDOW, OTHER_SHAPE = (5 * 60, 23 * 60 + 30), (1.5, 1.5)
 """Non-commute trips: a broad daytime hump centred on 14:15, thin at either end."""
 AM_PEAK, AM_WIDTH = 7 * 60 + 30, 100.0

@@ -1,0 +1,140 @@
+"""The passenger level on the seeded default day: the rejection rule, the accounting, the
+travel-time metrics, and a regression of the calibrated headline numbers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import compose_cfg
+
+from uamdac.app import typed_config
+from uamdac.passengers import rejected_flights
+from uamdac.pipeline import run
+
+PAPER = {"captured": 14241, "spilled": 5113, "aircraft": 2280, "am_peak": 39, "pm_peak": 50,
+         "no_uam_minutes": 89.9}  # fmt: skip
+"""The paper's case study at p_c = 0.3, L = 6 (DESIGN, Calibration)."""
+REACHED = {"captured": 13410, "spilled": 4362, "aircraft": 2605, "am_peak": 37, "pm_peak": 51,
+           "no_uam_minutes": 92.9}  # fmt: skip
+"""What the synthetic default gives (README, Calibration); a drift beyond 5 % fails."""
+
+
+@pytest.fixture(scope="module")
+def tables():
+    return run(typed_config(compose_cfg()))
+
+
+def headline(tables) -> dict[str, float]:
+    m = tables.summary.set_index("policy").loc["dynamic"]
+    F = tables.demand.pivot(index="slot", columns="direction", values="aircraft")
+    return {
+        "captured": m["passengers_captured"],
+        "spilled": m["passengers_spilled_dispatch"],
+        "aircraft": F.to_numpy().sum(),
+        "am_peak": F["CC->SV"].max(),
+        "pm_peak": F["SV->CC"].max(),
+        "no_uam_minutes": m["mean_door_to_door_minutes_no_uam"],
+    }
+
+
+def test_the_default_day_lands_near_the_paper_and_does_not_drift(tables):
+    reached = headline(tables)
+    for key, value in reached.items():
+        assert value == pytest.approx(PAPER[key], rel=0.2), key
+        assert value == pytest.approx(REACHED[key], rel=0.05), key
+    m = tables.summary.set_index("policy")
+    assert m.loc["dynamic", "shortfall"] == pytest.approx(327, rel=0.1)
+    assert m.loc["dynamic", "waste"] == pytest.approx(500, rel=0.15)
+    assert m.loc["dynamic", "person_hours_saved"] == pytest.approx(4728, rel=0.05)
+    assert m.loc["dynamic", "mean_door_to_door_minutes"] == pytest.approx(71.7, abs=1.5)
+
+
+def test_passenger_accounting_balances(tables):
+    s = tables.summary.set_index("policy")
+    assert (
+        s["passengers_served"] + s["passengers_spilled_dispatch"] + s["passengers_spilled_corridor"]
+        == s["passengers_captured"]
+    ).all()
+    pax = tables.extra["passengers"]
+    flights = tables.extra["flights"]
+    sched = tables.schedule
+    for policy, part in pax.groupby("policy"):
+        assert len(part) == s.loc[policy, "addressable_trips"] == len(tables.extra["trips"])
+        counts = part["outcome"].value_counts()
+        assert counts.get("served", 0) == s.loc[policy, "passengers_served"]
+        assert counts.get("spilled_corridor", 0) == s.loc[policy, "passengers_spilled_corridor"]
+        # the flights that fly are the evaluator's served aircraft; the rejected its shortfall
+        flown = part.loc[part["outcome"] == "served", "flight_id"].nunique()
+        rejected = part.loc[part["outcome"] == "spilled_corridor", "flight_id"].nunique()
+        mine = sched[sched["policy"] == policy]
+        assert flown == mine["served"].sum() and rejected == mine["shortfall"].sum()
+        assert flown + rejected == len(flights)
+        # a rejected flight's passengers all drive
+        spilled = part[part["outcome"] == "spilled_corridor"]
+        on_rejected = flights.set_index("flight_id").loc[spilled["flight_id"].unique()]
+        assert on_rejected["passengers"].sum() == len(spilled)
+        saved = (part["drive_minutes"] - part["door_to_door_minutes"]).sum() / 60
+        assert saved == pytest.approx(s.loc[policy, "person_hours_saved"])
+    assert pax.loc[~pax["captured"], "outcome"].eq("not_captured").all()
+    assert pax.loc[pax["outcome"] == "not_captured", "arrival_slot"].isna().all()
+    assert set(pax["spill_reason"].dropna()) <= {"wait", "closed", "corridor"}
+
+
+def test_metrics_carry_the_passenger_columns(tables):
+    metrics = tables.metrics.set_index("policy")
+    for column in ("passengers_captured", "passengers_served", "person_hours_saved",
+                   "mean_door_to_door_minutes", "mean_door_to_door_minutes_all_trips",
+                   "dispatch.cap", "demand.pc"):  # fmt: skip
+        assert column in metrics.columns
+    # fewer lanes lost to flushes and less shortfall -> more time saved than fixed 50/50
+    assert (
+        metrics.loc["dynamic", "person_hours_saved"]
+        > metrics.loc["fixed_split", "person_hours_saved"]
+    )
+    all_trips = metrics["mean_door_to_door_minutes_all_trips"]
+    assert (all_trips < metrics["mean_door_to_door_minutes_all_trips_no_uam"]).all()
+
+
+def test_rejection_is_first_come_first_served_within_a_slot():
+    flights = pd.DataFrame(
+        {
+            "flight_id": [0, 1, 2, 3],
+            "corridor": "X-Y",
+            "direction": ["X->Y", "X->Y", "X->Y", "Y->X"],
+            "entry_slot": [5, 5, 5, 5],
+            "entry_minute": [291.0, 295.0, 295.0, 292.0],
+        }
+    )
+    schedule = pd.DataFrame(
+        {
+            "policy": ["p", "p", "q", "q"],
+            "corridor": "X-Y",
+            "direction": ["X->Y", "Y->X", "X->Y", "Y->X"],
+            "slot": [5, 5, 5, 5],
+            "shortfall": [1, 0, 2, 1],
+        }
+    )
+    out = rejected_flights(flights, schedule).set_index(["policy", "flight_id"])["rejected"]
+    assert list(out.loc["p"].sort_index()) == [False, False, True, False]  # last in: id 2
+    assert list(out.loc["q"].sort_index()) == [False, True, True, True]
+
+
+def test_spilled_passengers_can_be_charged_their_vertiport_wait():
+    base = run(typed_config(compose_cfg(["policy.names=[greedy]", "evaluate.figures=false"])))
+    wait = run(
+        typed_config(compose_cfg(["policy.names=[greedy]", "dispatch.spill_counts_wait=true"]))
+    )
+    b, w = (t.extra["passengers"].set_index("passenger_id") for t in (base, wait))
+    spilled = b["outcome"].isin(["spilled_dispatch", "spilled_corridor"])
+    extra = w["door_to_door_minutes"] - b["door_to_door_minutes"]
+    assert (extra[spilled] > 0).all() and (extra[~spilled] == 0).all()
+    # a passenger who gave up waited at most W+1 slots at the vertiport
+    assert extra[spilled].max() <= 20
+
+
+def test_the_same_config_gives_the_same_trip_tables(tables):
+    again = run(typed_config(compose_cfg()))
+    for name in ("trips", "flights", "passengers"):
+        pd.testing.assert_frame_equal(tables.extra[name], again.extra[name])
+    np.testing.assert_array_equal(tables.demand["aircraft"], again.demand["aircraft"])

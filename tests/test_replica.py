@@ -1,0 +1,174 @@
+"""The Replica loader on small files written here: documented names and Studio aliases, FIPS
+left-padding, timezone suffixes, "Out of Region" tokens, a round trip of the synthetic day, and
+every bad input as a one-line error naming the file and column."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from uamdac.config import DispatchConfig, ReplicaDemandConfig, SyntheticDemandConfig
+from uamdac.corridors import Corridor, Horizon
+from uamdac.demand import replica, synthetic
+from uamdac.errors import DemandError
+
+DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
+CC_SV = (Corridor(name="CC-SV", a="CC", b="SV", lanes=6, capacity=6, tau=2),)
+CONCORD, SAN_JOSE = (37.975, -122.03), (37.335, -121.89)
+
+OUT = "Out of Region"
+TRIPS = pd.DataFrame(
+    [
+        # CC -> SV with a tz name; FIPS without its leading 0 (as a spreadsheet leaves it)
+        ("a1", "2025-04-17 07:32:10 America/Los_Angeles", 95, "60133200001", *CONCORD,
+         "060855001001", *SAN_JOSE),
+        # SV -> CC with an ISO offset
+        ("a2", "2025-04-17T17:05:00-07:00", 110, "060855001001", *SAN_JOSE, "60133200001",
+         *CONCORD),
+        # within CC
+        ("a3", "2025-04-17 12:00:00Z", 20, "60133200001", *CONCORD, "60133300002", 37.95, -122.06),
+        # from outside Replica's study area
+        ("a4", "2025-04-17 09:00:00 America/Los_Angeles", 80, OUT, OUT, OUT, "60855001001",
+         *SAN_JOSE),
+        # CC -> SV after midnight: outside the horizon
+        ("a5", "2025-04-18 00:30:00 America/Los_Angeles", 60, "060133200001", *CONCORD,
+         "60855001001", *SAN_JOSE),
+        # SV -> CC with a bare clock time
+        ("a6", "08:15:30", 100, "060855001001", *SAN_JOSE, "60133200001", *CONCORD),
+    ],
+    columns=["activity_id", "start_time", "duration_minutes", "origin_bgrp", "origin_bgrp_lat",
+             "origin_bgrp_lng", "destination_bgrp", "destination_bgrp_lat",
+             "destination_bgrp_lng"],
+)  # fmt: skip
+TRIPS.insert(1, "mode", "PRIVATE_AUTO")
+STUDIO = {
+    "start_time": "trip_start_time",
+    "duration_minutes": "trip_duration_minutes",
+    "mode": "primary_mode",
+    "origin_bgrp": "origin_bgrp_fips_2020",
+    "destination_bgrp": "destination_bgrp_fips_2020",
+    "origin_bgrp_lat": "origin_bgrp_lat_2020",
+    "origin_bgrp_lng": "origin_bgrp_lng_2020",
+    "destination_bgrp_lat": "destination_bgrp_lat_2020",
+    "destination_bgrp_lng": "destination_bgrp_lng_2020",
+}
+
+
+def write(tmp_path, frame, name="trips.csv"):
+    path = tmp_path / name
+    if name.endswith(".parquet"):
+        frame.astype(str).to_parquet(path)
+    else:
+        frame.to_csv(path, index=False)
+    return path
+
+
+def config(path, **kw):
+    return ReplicaDemandConfig(path=str(path), **kw)
+
+
+def check_read(table):
+    assert list(table["origin_bgrp"].iloc[[0, 2]]) == ["060133200001"] * 2
+    assert table["origin_bgrp"].isna().iloc[3] and np.isnan(table["origin_bgrp_lat"].iloc[3])
+    np.testing.assert_allclose(
+        table["start_minute"],
+        [7 * 60 + 32 + 10 / 60, 17 * 60 + 5, 12 * 60, 9 * 60, 24 * 60 + 30, 8 * 60 + 15.5],
+    )
+
+
+def test_reads_the_documented_columns(tmp_path):
+    table, _ = replica.read_trips(config(write(tmp_path, TRIPS)))
+    check_read(table)
+
+
+def test_reads_the_studio_aliases_from_parquet(tmp_path):
+    path = write(tmp_path, TRIPS.drop(columns="activity_id").rename(columns=STUDIO), "t.parquet")
+    table, _ = replica.read_trips(config(path))
+    check_read(table)
+    assert list(table["activity_id"]) == [f"row{n}" for n in range(1, 7)]
+
+
+def test_numeric_fips_and_datetime_starts_from_parquet(tmp_path):
+    typed = TRIPS.drop(index=3).rename(columns=STUDIO)
+    for column in ("origin_bgrp_fips_2020", "destination_bgrp_fips_2020"):
+        typed[column] = typed[column].astype("int64")  # 6013... loses its leading 0
+    typed["trip_start_time"] = pd.to_datetime(
+        ["2025-04-17 07:32:10", "2025-04-17 17:05:00", "2025-04-17 12:00:00", "2025-04-18 00:30:00",
+         "2025-04-17 08:15:30"]
+    ).tz_localize("America/Los_Angeles")  # fmt: skip
+    path = tmp_path / "typed.parquet"
+    typed.to_parquet(path)
+    table, _ = replica.read_trips(config(path))
+    assert table["origin_bgrp"].str.fullmatch(r"06\d{10}").all()
+    np.testing.assert_allclose(table["start_minute"], [452 + 1 / 6, 1025, 720, 1470, 495.5])
+
+
+def test_keeps_the_trips_between_the_regions_inside_the_horizon(tmp_path):
+    path = write(tmp_path, TRIPS)
+    demand = replica.load(config(path, pc=1.0), DispatchConfig(), DAY, CC_SV)
+    counts = demand.itinerary.counts
+    assert (counts["trips_read"], counts["between_regions"]) == (6, 4)
+    assert (counts["outside_horizon"], counts["addressable"]) == (1, 3)
+    trips = demand.tables["trips"]
+    assert list(trips["activity_id"]) == ["a1", "a6", "a2"]  # by start time
+    assert list(trips["origin_vertiport"]) == ["Concord", "Downtown San Jose", "Downtown San Jose"]
+
+
+def test_the_synthetic_day_round_trips_through_a_replica_file(tmp_path):
+    day = synthetic.generate_trips(SyntheticDemandConfig())
+    path = write(tmp_path, day.drop(columns="start_minute"))
+    again = replica.load(config(path), DispatchConfig(), DAY, CC_SV)
+    direct = synthetic.generate(SyntheticDemandConfig(), DispatchConfig(), DAY, CC_SV)
+    np.testing.assert_array_equal(again.F["CC-SV"], direct.F["CC-SV"])
+    assert again.itinerary.counts == direct.itinerary.counts
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda t: t.drop(columns="start_time"),
+         r"missing column 'start_time' \(also accepted: trip_start_time\)"),
+        (lambda t: t.drop(columns="origin_bgrp"),
+         r"missing column 'origin_bgrp' \(also accepted: origin_bgrp_fips_2020, origin_bgrp_"),
+        (lambda t: t.drop(columns="destination_bgrp_lng"),
+         r"missing column 'destination_bgrp_lng' \(also accepted: destination_bgrp_lng_2020\)"),
+        (lambda t: t.assign(start_time=["07:32", "7.32am", "", "", "", ""]),
+         r"row 2: start_time must be a time such as .*, got '7.32am'"),
+        (lambda t: t.assign(start_time=["25:10"] * 6), r"row 1: start_time must be a time"),
+        (lambda t: t.assign(start_time=["2025-02-30 07:00"] * 6),
+         r"row 1: start_time has no such date"),
+        (lambda t: t.assign(duration_minutes=[95, "long", 1, 1, 1, 1]),
+         r"row 2: duration_minutes must be a number, got 'long'"),
+        (lambda t: t.assign(duration_minutes=[95, -3, 1, 1, 1, 1]),
+         r"row 2: duration_minutes must be >= 0, got -3"),
+        (lambda t: t.assign(origin_bgrp_lat=[37.9, "north", 1, 1, 1, 1]),
+         r"row 2: origin_bgrp_lat must be a number, got 'north'"),
+        (lambda t: t.assign(destination_bgrp=["06085-5001"] * 6),
+         r"row 1: destination_bgrp must be a block-group FIPS code"),
+        (lambda t: t.iloc[[2]], r"no trip between the regions CC and SV among 1 trips"),
+        (lambda t: t.iloc[[4]], r"no trip between the regions CC and SV reaches a vertiport"),
+        (lambda t: t.iloc[:0], r"no rows"),
+    ],
+)  # fmt: skip
+def test_bad_input_is_a_one_line_error_naming_the_file(tmp_path, change, message):
+    path = write(tmp_path, change(TRIPS))
+    with pytest.raises(DemandError, match=message) as err:
+        replica.load(config(path), DispatchConfig(), DAY, CC_SV)
+    assert str(path) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_the_radius_rule_needs_no_block_groups(tmp_path):
+    path = write(tmp_path, TRIPS.drop(columns=["origin_bgrp", "destination_bgrp"]))
+    demand = replica.load(config(path, assign="radius", pc=1.0), DispatchConfig(), DAY, CC_SV)
+    # a4 comes from outside the study area; by radius a3 stays within CC
+    assert demand.itinerary.counts["between_regions"] == 4
+
+
+def test_missing_and_unreadable_files(tmp_path):
+    with pytest.raises(DemandError, match=r"^demand\.path: file not found"):
+        replica.load(config(tmp_path / "none.csv"), DispatchConfig(), DAY, CC_SV)
+    broken = tmp_path / "broken.parquet"
+    broken.write_bytes(b"PAR1 but not really")
+    with pytest.raises(DemandError, match=r"^demand\.path: cannot read"):
+        replica.load(config(broken), DispatchConfig(), DAY, CC_SV)
