@@ -18,6 +18,8 @@ import pandas as pd
 EARTH_RADIUS_KM = 6371.0088
 REGIONS = ("CC", "SV")
 """Region codes; a trip-level corridor joins these two (its a and b)."""
+ANY = "*"
+"""Region code that lets a point use any vertiport (``nearest_vertiport``)."""
 COUNTY_FIPS = {"CC": "06013", "SV": "06085"}
 """State + county FIPS of each region (Contra Costa; Santa Clara), as the synthetic zones use."""
 
@@ -90,20 +92,22 @@ def nearest_vertiport(
 ) -> tuple[np.ndarray, np.ndarray]:
     """For each point, the index (into :data:`VERTIPORTS`) of the nearest vertiport and its
     great-circle distance in km. With ``region`` (one code per point) only that region's
-    vertiports count; a point whose region is not a known code gets index -1 and NaN."""
-    km = haversine_km(
-        np.asarray(lat, float)[:, None],
-        np.asarray(lng, float)[:, None],
-        VERTIPORT_LAT[None, :],
-        VERTIPORT_LNG[None, :],
-    )
-    if region is not None:
-        km = np.where(np.asarray(region)[:, None] == VERTIPORT_REGION[None, :], km, np.inf)
-    km = np.where(np.isnan(km), np.inf, km)
+    vertiports count; a point whose region is not a known code gets index -1 and NaN.
+
+    Trip ends sit on block-group centroids, so each distinct (lat, lng, region) is computed
+    once: a day of trips has thousands of distinct ends, not millions."""
+    lat, lng = np.asarray(lat, float), np.asarray(lng, float)
+    codes = np.full(lat.size, ANY, object) if region is None else np.asarray(region, object)
+    points = pd.DataFrame({"lat": lat, "lng": lng, "region": codes})
+    distinct = points.groupby(list(points), dropna=False, sort=False).ngroup().to_numpy()
+    first = np.unique(distinct, return_index=True)[1]
+    km = haversine_km(lat[first, None], lng[first, None], VERTIPORT_LAT, VERTIPORT_LNG)
+    mine = codes[first, None]
+    km = np.where(((mine == ANY) | (mine == VERTIPORT_REGION)) & ~np.isnan(km), km, np.inf)
     index = km.argmin(axis=1)
-    distance = km[np.arange(len(index)), index]
+    distance = km[np.arange(first.size), index]
     missing = ~np.isfinite(distance)
-    return np.where(missing, -1, index), np.where(missing, np.nan, distance)
+    return np.where(missing, -1, index)[distinct], np.where(missing, np.nan, distance)[distinct]
 
 
 def zones() -> pd.DataFrame:
