@@ -26,10 +26,14 @@ hydra:
     header: |
       uamdac: dynamic lane allocation in urban-air-mobility corridors.
       Scores the dynamic MILP and the baselines on one day of airspace demand and writes
-      demand.parquet, schedule.parquet, metrics.parquet and figures into the run folder.
+      demand.parquet, schedule.parquet, metrics.parquet and figures into the run folder;
+      trip-level demand (synthetic, replica) adds trips, flights and passengers.parquet.
     footer: |
       Examples:
         python -m uamdac                                    # the default day, four policies
+        python -m uamdac demand.pc=0.5 dispatch.max_wait_slots=2
+        python -m uamdac demand=replica demand.path=trips.parquet
+        python -m uamdac demand=profile                     # the parametric aircraft profile
         python -m uamdac corridor.lanes=8 corridor.tau=3 corridor.capacity=6
         python -m uamdac policy.c_s=0.5 policy.names=[dynamic,greedy]
         python -m uamdac demand=series demand.path=my_demand.csv

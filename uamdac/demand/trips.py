@@ -159,6 +159,10 @@ def build(
         np.flatnonzero(captured), ports, arrival, corridor, horizon, dispatch
     )
     F = {c.name: np.zeros((2, horizon.slots), np.int64) for c in corridors}
+    for other in corridors:
+        if other is not corridor:
+            log.warning("corridor %s: trip-level demand feeds %s only; %s gets none",
+                        other.name, corridor.name, other.name)  # fmt: skip
     reverse = (flights["direction"] == corridor.directions[1]).to_numpy().astype(np.int64)
     np.add.at(F[corridor.name], (reverse, flights["entry_slot"].to_numpy()), 1)
     log.info(
