@@ -3,6 +3,8 @@ travel-time metrics, and a regression of the calibrated headline numbers."""
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -138,3 +140,13 @@ def test_the_same_config_gives_the_same_trip_tables(tables):
     for name in ("trips", "flights", "passengers"):
         pd.testing.assert_frame_equal(tables.extra[name], again.extra[name])
     np.testing.assert_array_equal(tables.demand["aircraft"], again.demand["aircraft"])
+
+
+def test_a_day_without_captured_passengers_runs_cleanly():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        empty = run(typed_config(compose_cfg(["demand.pc=0.00001", "policy.names=[greedy]"])))
+    assert empty.demand["aircraft"].sum() == 0 and empty.extra["flights"].empty
+    m = empty.summary.iloc[0]
+    assert m["passengers_captured"] == 0 and m["person_hours_saved"] == 0
+    assert np.isnan(m["mean_door_to_door_minutes"])

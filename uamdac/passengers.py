@@ -44,6 +44,11 @@ METRIC_COLUMNS = (
 )  # fmt: skip
 
 
+def mean(values: np.ndarray) -> float:
+    """The mean, NaN (without a warning) when nobody was captured."""
+    return float(values.mean()) if values.size else float("nan")
+
+
 def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFrame:
     """policy × flight_id → rejected, by the first-come-first-served rule: in each corridor,
     direction and slot with shortfall s the s flights entering last are turned away."""
@@ -135,8 +140,8 @@ def passenger_outcomes(
                 "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
                 "passengers_served": int((outcome == SERVED).sum()),
                 "person_hours_saved": float((drive - minutes).sum() / 60.0),
-                "mean_door_to_door_minutes": float(minutes[captured].mean()),
-                "mean_door_to_door_minutes_no_uam": float(drive[captured].mean()),
+                "mean_door_to_door_minutes": mean(minutes[captured]),
+                "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
                 "mean_door_to_door_minutes_all_trips": float(minutes.mean()),
                 "mean_door_to_door_minutes_all_trips_no_uam": float(drive.mean()),
             }

@@ -40,6 +40,12 @@ def clock_hours(frame: pd.DataFrame) -> np.ndarray:
     return hours + minutes / 60.0
 
 
+def slot_edges(frame: pd.DataFrame) -> np.ndarray:
+    """Stair edges in clock hours: each row's slot start, then the last slot's end."""
+    hours = clock_hours(frame)
+    return np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+
+
 def _hour_axis(ax: plt.Axes) -> None:
     ax.set_xticks(range(4, 25, 2))
     ax.set_xlim(4, 24)
@@ -56,13 +62,10 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     nrows = int(np.ceil(len(policies) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
                              sharex=True, sharey=True)  # fmt: skip
-    slot_hours = None
     for ax, policy in zip(axes.flat, policies, strict=False):
         for direction in directions:
             part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
-            hours = clock_hours(part)
-            slot_hours = hours[1] - hours[0] if len(hours) > 1 else 1 / 6
-            edges = np.append(hours, hours[-1] + slot_hours)
+            edges = slot_edges(part)
             colour = palette[direction]
             ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
             ax.stairs(
@@ -92,8 +95,7 @@ def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Pat
     fig, ax = plt.subplots(figsize=(11, 3.8))
     for direction in directions:
         part = rows[rows["direction"] == direction]
-        hours = clock_hours(part)
-        edges = np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+        edges = slot_edges(part)
         aircraft = part["aircraft"].to_numpy()
         label = f"{direction}: {aircraft.sum():,} aircraft, peak {aircraft.max()}/slot"
         ax.stairs(aircraft, edges, color=palette[direction], fill=True, alpha=0.3)

@@ -34,8 +34,8 @@ class Itinerary:
     leave_slot, flight_id (-1 unless boarded), spill_reason ('' when boarded, else 'wait'
     or 'closed')."""
     flights: pd.DataFrame
-    """One row per flight: flight_id, direction (0 a→b, 1 b→a), vertiports, dispatch_slot,
-    entry_minute, entry_slot, passengers."""
+    """One row per flight: flight_id, corridor, direction (its label, e.g. ``CC->SV``),
+    origin and destination vertiport, dispatch_slot, entry_minute, entry_slot, passengers."""
     counts: dict[str, int]
     """trips_read, between_regions, outside_horizon, addressable, positive_advantage,
     captured."""
