@@ -84,24 +84,6 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["solver.time_limit_seconds=0"], r"^solver.time_limit_seconds: must be > 0"),
         (["demand=profile", "demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
         (["demand=series"], r"^demand.path: .*missing mandatory value"),
-    ],
-)  # fmt: skip
-def test_bad_values_are_one_line_errors_naming_the_key(overrides, message):
-    with pytest.raises(ConfigError, match=message) as err:
-        typed_config(compose_cfg(overrides))
-    assert "\n" not in str(err.value)
-
-
-def test_a_typo_or_wrong_type_fails_at_composition():
-    with pytest.raises(ConfigCompositionException):
-        compose_cfg(["corridor.lane=3"])
-    with pytest.raises(ConfigCompositionException):
-        compose_cfg(["corridor.lanes=2.5"])
-
-
-@pytest.mark.parametrize(
-    ("overrides", "message"),
-    [
         (["demand.pc=0"], r"^demand.pc: must be in \(0, 1\], got 0"),
         (["demand.pc=1.5"], r"^demand.pc: must be in \(0, 1\], got 1.5"),
         (["dispatch.min_load=5"], r"^dispatch.min_load: must be in \[1, cap=4\], got 5"),
@@ -119,7 +101,14 @@ def test_a_typo_or_wrong_type_fails_at_composition():
         (["demand=replica", "demand.path=t.csv", "demand.pc=0"], r"^demand.pc: must be in"),
     ],
 )  # fmt: skip
-def test_bad_trip_level_values_name_their_key(overrides, message):
+def test_bad_values_are_one_line_errors_naming_the_key(overrides, message):
     with pytest.raises(ConfigError, match=message) as err:
         typed_config(compose_cfg(overrides))
     assert "\n" not in str(err.value)
+
+
+def test_a_typo_or_wrong_type_fails_at_composition():
+    with pytest.raises(ConfigCompositionException):
+        compose_cfg(["corridor.lane=3"])
+    with pytest.raises(ConfigCompositionException):
+        compose_cfg(["corridor.lanes=2.5"])

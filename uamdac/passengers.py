@@ -31,18 +31,6 @@ from uamdac.demand import Itinerary
 OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor")
 NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR = range(4)
 
-PASSENGER_COLUMNS = (
-    "policy", "passenger_id", "captured", "direction", "origin_vertiport",
-    "destination_vertiport", "arrival_slot", "flight_id", "outcome", "spill_reason",
-    "drive_minutes", "door_to_door_minutes",
-)  # fmt: skip
-METRIC_COLUMNS = (
-    "addressable_trips", "passengers_captured", "passengers_spilled_dispatch",
-    "passengers_spilled_corridor", "passengers_served", "person_hours_saved",
-    "mean_door_to_door_minutes", "mean_door_to_door_minutes_no_uam",
-    "mean_door_to_door_minutes_all_trips", "mean_door_to_door_minutes_all_trips_no_uam",
-)  # fmt: skip
-
 
 def mean(values: np.ndarray) -> float:
     """The mean, NaN (without a warning) when nobody was captured."""
@@ -135,6 +123,7 @@ def passenger_outcomes(
                 "policy": policy,
                 "corridor": itinerary.corridor,
                 "addressable_trips": n,
+                "positive_advantage_trips": itinerary.counts["positive_advantage"],
                 "passengers_captured": int(captured.sum()),
                 "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
                 "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
@@ -150,7 +139,7 @@ def passenger_outcomes(
     for column in ("arrival_slot", "flight_id"):  # -1: none
         table[column] = table[column].astype("Int64").mask(table[column] < 0)
     table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table[list(PASSENGER_COLUMNS)], pd.DataFrame(rows)
+    return table, pd.DataFrame(rows)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:

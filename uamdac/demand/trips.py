@@ -166,10 +166,11 @@ def build(
     reverse = (flights["direction"] == corridor.directions[1]).to_numpy().astype(np.int64)
     np.add.at(F[corridor.name], (reverse, flights["entry_slot"].to_numpy()), 1)
     log.info(
-        "trips: %d read, %d between the regions, %d addressable, %d captured (p_c=%g), "
-        "%d spilled at dispatch, %d flights",
+        "trips: %d read, %d between the regions, %d addressable (%d gain from UAM), "
+        "%d captured (p_c=%g), %d spilled at dispatch, %d flights",
         counts["trips_read"], counts["between_regions"], counts["addressable"],
-        counts["captured"], demand.pc, int((passengers["flight_id"] < 0).sum()), len(flights),
+        counts["positive_advantage"], counts["captured"], demand.pc,
+        int((passengers["flight_id"] < 0).sum()), len(flights),
     )  # fmt: skip
     itinerary = Itinerary(
         corridor=corridor.name,
