@@ -5,12 +5,15 @@ The generator is the source, not a stored file: the same config and seed give th
 Its structure, where the paper gives none (it used a real Replica day):
 
 * commuters live in a CC zone and work in an SV zone, both drawn by zone weight; they leave
-  for work between 05:00 and 10:00 and return between 14:00 and 19:30 (scaled Beta
-  distributions, the return longer and later-skewed); reverse commuters do the same the
-  other way; other trips pick a direction at random and leave uniformly in 06:00-22:00;
+  for work mostly between 05:00 and 10:00 and return mostly between 14:00 and 19:30 (scaled
+  Beta distributions, the return longer and later); reverse commuters do the same the other
+  way; other trips pick a direction at random and leave through the day (a broad hump over
+  05:00-23:30). The calibration (README) needs this background of non-commute trips: under
+  the dispatch rule only thin queues spill, and they are what spill the paper's third of
+  its captured passengers;
 * drive time = road km (great circle x ``detour_factor``) / ``free_flow_kmh``, times a
   congestion factor 1 + delay x bump(t), the bump a Gaussian in the departure time centred
-  on the direction's commute peak (07:30 SV-bound, 17:15 CC-bound), plus 30 % of the other
+  on the direction's commute peak (07:30 SV-bound, 17:00 CC-bound), plus 30 % of the other
   direction's peak as counter-flow congestion, times a log-normal trip-to-trip spread (the
   detours, stops and incidents a trip-level Replica duration carries).
 """
@@ -49,7 +52,9 @@ MODES = (("PRIVATE_AUTO", 0.85), ("CARPOOL", 0.12), ("ON_DEMAND_AUTO", 0.03))
 OTHER_PURPOSES = ("SHOP", "SOCIAL", "EAT", "RECREATION", "MAINTENANCE", "OTHER")
 
 
-def _window(rng: np.random.Generator, n: int, window: tuple[int, int], shape) -> np.ndarray:
+def _window(
+    rng: np.random.Generator, n: int, window: tuple[int, int], shape: tuple[float, float]
+) -> np.ndarray:
     lo, hi = window
     return lo + (hi - lo) * rng.beta(*shape, size=n)
 
@@ -58,7 +63,9 @@ def _bump(minute: np.ndarray, centre: float, width: float) -> np.ndarray:
     return np.exp(-0.5 * ((minute - centre) / width) ** 2)
 
 
-def congestion(minute: np.ndarray, sv_bound: np.ndarray, demand: SyntheticDemandConfig):
+def congestion(
+    minute: np.ndarray, sv_bound: np.ndarray, demand: SyntheticDemandConfig
+) -> np.ndarray:
     """1 + the delay fraction at each departure minute for the trip's direction."""
     am = demand.am_delay * _bump(minute, AM_PEAK, AM_WIDTH)
     pm = demand.pm_delay * _bump(minute, PM_PEAK, PM_WIDTH)
