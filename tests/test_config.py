@@ -9,10 +9,16 @@ from hydra.core.global_hydra import GlobalHydra
 from hydra.errors import ConfigCompositionException
 
 from uamdac.app import typed_config
-from uamdac.config import Config, CorridorConfig, NoisyForecastConfig, ProfileDemandConfig
+from uamdac.config import (
+    Config,
+    CorridorConfig,
+    DispatchConfig,
+    NoisyForecastConfig,
+    SyntheticDemandConfig,
+)
 from uamdac.errors import ConfigError
 
-GROUPS = ("demand", "corridor", "policy", "forecast", "solver", "evaluate")
+GROUPS = ("demand", "dispatch", "corridor", "policy", "forecast", "solver", "evaluate")
 
 
 def group_options() -> list[tuple[str, str]]:
@@ -24,7 +30,7 @@ def group_options() -> list[tuple[str, str]]:
 @pytest.mark.parametrize(("group", "option"), group_options())
 def test_every_group_option_composes_and_validates(group, option, tmp_path):
     overrides = [f"{group}={option}"]
-    if (group, option) == ("demand", "series"):
+    if (group, option) in (("demand", "series"), ("demand", "replica")):
         overrides.append(f"demand.path={tmp_path / 'd.csv'}")
     config = typed_config(compose_cfg(overrides))
     assert isinstance(config, Config)
@@ -32,7 +38,13 @@ def test_every_group_option_composes_and_validates(group, option, tmp_path):
 
 def test_the_defaults_are_the_papers():
     config = typed_config(compose_cfg())
-    assert isinstance(config.demand, ProfileDemandConfig)
+    assert isinstance(config.demand, SyntheticDemandConfig) and config.demand.pc == 0.3
+    assert isinstance(config.dispatch, DispatchConfig)
+    assert (config.dispatch.cap, config.dispatch.min_load, config.dispatch.max_wait_slots) == (
+        4,
+        3,
+        1,
+    )
     assert isinstance(config.corridor, CorridorConfig)
     assert (config.corridor.lanes, config.corridor.capacity, config.corridor.tau) == (6, 6, 2)
     assert (config.policy.c_u, config.policy.c_s, config.policy.c_w) == (1.0, 0.1, 0.01)
@@ -76,7 +88,7 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["horizon.slot_minutes=7"], r"^horizon.slot_minutes: 7 does not divide"),
         (["horizon.end=03:00"], r"^horizon.end: must be after"),
         (["solver.time_limit_seconds=0"], r"^solver.time_limit_seconds: must be > 0"),
-        (["demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
+        (["demand=profile", "demand.forward.base=-1"], r"^demand.forward.base: must be >= 0"),
         (["demand=series"], r"^demand.path: .*missing mandatory value"),
         (["policy.rolling.replan_slots=0"],
          r"^policy.rolling.replan_slots: must be an integer >= 1, got 0$"),
@@ -87,6 +99,21 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["forecast=profile", "forecast.seed_offset=0"], r"^forecast.seed_offset: must be >= 1"),
         (["demand=series", "demand.path=d.csv", "forecast=profile"],
          r"^forecast.path: forecast=profile needs a second demand file here"),
+        (["demand.pc=0"], r"^demand.pc: must be in \(0, 1\], got 0"),
+        (["demand.pc=1.5"], r"^demand.pc: must be in \(0, 1\], got 1.5"),
+        (["dispatch.min_load=5"], r"^dispatch.min_load: must be in \[1, cap=4\], got 5"),
+        (["dispatch.min_load=0"], r"^dispatch.min_load: must be in \[1, cap=4\], got 0"),
+        (["dispatch.cap=0"], r"^dispatch.cap: must be an integer >= 1, got 0"),
+        (["dispatch.max_wait_slots=-1"], r"^dispatch.max_wait_slots: must be >= 0, got -1"),
+        (["dispatch.cruise_kmh=0"], r"^dispatch.cruise_kmh: must be > 0"),
+        (["dispatch.processing_minutes=-5"], r"^dispatch.processing_minutes: must be >= 0"),
+        (["demand.assign=zip"], r"^demand.assign: unknown rule 'zip'; choose from county, radius"),
+        (["demand.cc_counties=[6013]"], r"^demand.cc_counties: a county prefix is 5 digits"),
+        (["demand.sv_counties=[06013]"], r"^demand.sv_counties: \['06013'\] is also in cc_"),
+        (["demand.commuters=-1"], r"^demand.commuters: must be >= 0"),
+        (["demand.detour_factor=0.5"], r"^demand.detour_factor: must be >= 1"),
+        (["demand=replica"], r"^demand.path: .*missing mandatory value"),
+        (["demand=replica", "demand.path=t.csv", "demand.pc=0"], r"^demand.pc: must be in"),
     ],
 )  # fmt: skip
 def test_bad_values_are_one_line_errors_naming_the_key(overrides, message):

@@ -87,9 +87,10 @@ def test_growth_is_per_hour_of_lead_time():
 
 
 def test_profile_plans_on_the_day_drawn_with_the_next_seed():
-    forecast, F, config, horizon, corridors = forecast_of(["forecast=profile", "demand.seed=4"])
+    day = ["demand=profile", "forecast=profile", "demand.seed=4"]
+    forecast, F, config, horizon, corridors = forecast_of(day)
     yesterday = profile.generate(config.demand.__class__(seed=6), horizon, corridors).F
-    other, *_ = forecast_of(["forecast=profile", "demand.seed=4", "forecast.seed_offset=2"])
+    other, *_ = forecast_of([*day, "forecast.seed_offset=2"])
     np.testing.assert_array_equal(other.window("CC-SV", 0, 120), yesterday["CC-SV"])
     assert not np.array_equal(forecast.window("CC-SV", 0, 120), F["CC-SV"])
     # the same whole day, whatever the issue slot

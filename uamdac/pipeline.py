@@ -1,4 +1,5 @@
-"""One run: demand → policies → evaluate → tidy tables, as a plain function of a config.
+"""One run: demand → policies → evaluate → passengers → tidy tables, as a plain function of a
+config.
 
 :func:`run` computes every table in memory and touches no file; :func:`write_tables` then
 writes them atomically, so a run that fails leaves no partial table behind.
@@ -22,6 +23,7 @@ from uamdac.demand import load_demand
 from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table
 from uamdac.model import HighsBackend
+from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
 from uamdac.solvers import AutoBackend, Backend
 
@@ -86,7 +88,8 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "corridor", "policy", "forecast", "solver", "evaluate", "horizon"):
+    for group in ("demand", "dispatch", "corridor", "policy", "forecast", "solver", "evaluate",
+                  "horizon"):  # fmt: skip
         walk(group, getattr(config, group))
     return flat
 
@@ -128,6 +131,12 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         ("solve_seconds", "solve_seconds"),
     ):
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
+    extra = dict(demand.tables)
+    if demand.itinerary is not None:
+        extra["passengers"], per_policy = passenger_outcomes(
+            demand.itinerary, schedule, horizon, config.dispatch
+        )
+        metrics = metrics.merge(per_policy, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
@@ -141,6 +150,10 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         .sum(min_count=1)
     )
     summary = summary.merge(seconds, on="policy", how="left")
+    if demand.itinerary is not None:
+        summary = summary.merge(
+            per_policy.drop(columns="corridor"), on=["mode", "policy"], how="left"
+        )
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
     return Tables(
@@ -148,7 +161,7 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         schedule=schedule,
         metrics=metrics.reset_index(drop=True),
         summary=summary.reset_index(drop=True),
-        extra=demand.tables,
+        extra=extra,
     )
 
 

@@ -41,6 +41,12 @@ def clock_hours(frame: pd.DataFrame) -> np.ndarray:
     return hours + minutes / 60.0
 
 
+def slot_edges(frame: pd.DataFrame) -> np.ndarray:
+    """Stair edges in clock hours: each row's slot start, then the last slot's end."""
+    hours = clock_hours(frame)
+    return np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+
+
 def _hour_axis(ax: plt.Axes) -> None:
     ax.set_xticks(range(4, 25, 2))
     ax.set_xlim(4, 24)
@@ -57,13 +63,10 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     nrows = int(np.ceil(len(policies) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
                              sharex=True, sharey=True)  # fmt: skip
-    slot_hours = None
     for ax, policy in zip(axes.flat, policies, strict=False):
         for direction in directions:
             part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
-            hours = clock_hours(part)
-            slot_hours = hours[1] - hours[0] if len(hours) > 1 else 1 / 6
-            edges = np.append(hours, hours[-1] + slot_hours)
+            edges = slot_edges(part)
             colour = palette[direction]
             ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
             ax.stairs(
@@ -81,6 +84,30 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     )
     modes = ", ".join(dict.fromkeys(rows["mode"]))
     fig.suptitle(f"Allocated capacity against demand, corridor {corridor} ({modes})")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Path) -> Path:
+    """Aircraft entering the corridor per slot and direction over the day (paper Fig. 4), with
+    K·L, what all lanes pointed one way can carry, as a dashed line."""
+    rows = demand[demand["corridor"] == corridor]
+    directions = list(dict.fromkeys(rows["direction"]))
+    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    fig, ax = plt.subplots(figsize=(11, 3.8))
+    for direction in directions:
+        part = rows[rows["direction"] == direction]
+        edges = slot_edges(part)
+        aircraft = part["aircraft"].to_numpy()
+        label = f"{direction}: {aircraft.sum():,} aircraft, peak {aircraft.max()}/slot"
+        ax.stairs(aircraft, edges, color=palette[direction], fill=True, alpha=0.3)
+        ax.stairs(aircraft, edges, color=palette[direction], lw=1.4, label=label)
+    ax.axhline(ceiling, color="0.3", ls="--", lw=1.0, label=f"K·L = {ceiling}")
+    ax.set_ylabel("aircraft / slot")
+    _hour_axis(ax)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper left", frameon=False)
+    ax.set_title(f"Daily airspace demand, corridor {corridor}")
     fig.tight_layout()
     return save(fig, path)
 
@@ -111,13 +138,22 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
 
 
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
-    """The per-run figures in the printed mode (``evaluate.mode``): capacity against demand per
-    corridor, and the comparison bars."""
+    """The per-run figures in the printed mode (``evaluate.mode``): airspace demand, capacity
+    against demand per corridor, and the comparison bars."""
     schedule = tables.schedule[tables.schedule["mode"] == tables.summary["mode"].iloc[0]]
     corridors = list(dict.fromkeys(schedule["corridor"]))
+    ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
     written = []
     for corridor in corridors:
         suffix = "" if len(corridors) == 1 else f"_{corridor}"
+        written.append(
+            airspace_demand(
+                tables.demand,
+                corridor,
+                int(ceiling[corridor]),
+                outdir / f"airspace_demand{suffix}.png",
+            )
+        )
         written.append(
             capacity_vs_demand(schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png")
         )
