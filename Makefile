@@ -29,12 +29,12 @@ test-fast: $(STAMP) ## the test suite without the tests marked slow
 	$(PY) -m pytest -m "not slow"
 
 lint: $(STAMP) ## ruff lint and format check
-	$(VENV)/bin/ruff check uamdac tests benchmarks
-	$(VENV)/bin/ruff format --check uamdac tests benchmarks
+	$(VENV)/bin/ruff check uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff format --check uamdac hydra_plugins tests benchmarks
 
 format: $(STAMP) ## apply ruff's formatting and safe fixes
-	$(VENV)/bin/ruff format uamdac tests benchmarks
-	$(VENV)/bin/ruff check --fix uamdac tests benchmarks
+	$(VENV)/bin/ruff format uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff check --fix uamdac hydra_plugins tests benchmarks
 
 bench: $(STAMP) ## benchmarks: medians and ratios measured in one run
 	$(PY) -m benchmarks $(ARGS)

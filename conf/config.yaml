@@ -8,13 +8,28 @@ defaults:
   - solver: highs
   - evaluate: default
   - _self_
+  - sweep: null                      # sweep=NAME loads sweeps/NAME.yaml (a declared sweep)
+  # Multiruns: colon ranges, all jobs run, one results.parquet (hydra_plugins/uamdac_sweeper),
+  # two jobs at a time. The launcher is set here because Hydra ignores a launcher override
+  # inside an experiment/sweep file for multirun; hydra/launcher=slurm picks the cluster.
+  - override hydra/sweeper: uamdac
+  - override hydra/launcher: joblib
 
 hydra:
+  searchpath:
+    - uamdac-sweeps://sweeps
   run:
     dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
+  launcher:
+    n_jobs: 2
+  callbacks:
+    progress:
+      _target_: uamdac.sweep.Progress
+  job:
+    name: uamdac                     # each run's log is <run folder>/uamdac.log
   job_logging:
     formatters:
       simple:

@@ -7,21 +7,30 @@ from pathlib import Path
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException
+from hydra.types import RunMode
 from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import register_configs
+from uamdac.errors import SweepFailed
 
 register_configs()
 
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
-def main(cfg: DictConfig) -> None:
+def main(cfg: DictConfig) -> str | None:
+    hydra_cfg = HydraConfig.get()
+    outdir = Path(hydra_cfg.runtime.output_dir)
+    if hydra_cfg.mode == RunMode.MULTIRUN:
+        from uamdac.sweep import run_job
+
+        return run_job(cfg, outdir, Path(hydra_cfg.sweep.dir))
     from uamdac.app import execute
 
-    code = execute(cfg, Path(HydraConfig.get().runtime.output_dir))
+    code = execute(cfg, outdir)
     if code:
         sys.exit(code)
+    return None
 
 
 def cli() -> None:
@@ -39,6 +48,9 @@ def cli() -> None:
 
         print(f"uamdac: error: {one_line(exc)}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
+    except SweepFailed as exc:
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        sys.exit(1)
 
 
 if __name__ == "__main__":

@@ -15,8 +15,9 @@ from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import Config, load_config
+from uamdac.demand import AirspaceDemand
 from uamdac.errors import ConfigError, UamdacError
-from uamdac.pipeline import format_summary, run, write_tables
+from uamdac.pipeline import Tables, format_summary, run, write_tables
 
 log = logging.getLogger(__name__)
 
@@ -51,16 +52,24 @@ def typed_config(cfg: DictConfig | Config) -> Config:
         raise ConfigError(f"{key}: {message}") from None
 
 
+def produce(
+    config: Config, outdir: Path, figures: bool, demand: AirspaceDemand | None = None
+) -> tuple[Tables, list[Path]]:
+    """Run ``config`` and write its tables (and figures) into ``outdir``."""
+    tables = run(config, demand=demand)
+    written = write_tables(tables, outdir)
+    if figures:
+        from uamdac import plots
+
+        written += plots.write_run_figures(tables, outdir)
+    return tables, written
+
+
 def execute(cfg: DictConfig | Config, outdir: Path) -> int:
     """Run one job into ``outdir``; return the process exit code."""
     try:
         config = typed_config(cfg)
-        tables = run(config)
-        written = write_tables(tables, outdir)
-        if config.evaluate.figures:
-            from uamdac import plots
-
-            written += plots.write_run_figures(tables, outdir)
+        tables, written = produce(config, outdir, figures=config.evaluate.figures is not False)
     except UamdacError as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -387,8 +387,9 @@ class EvaluateConfig:
 
     mode: str = "as_scheduled"
     """as_scheduled: score each schedule as written (the paper's convention)."""
-    figures: bool = True
-    """Write the run's PNG figures (capacity against demand, comparison bars)."""
+    figures: bool | None = None
+    """Write the run's PNG figures (capacity against demand, comparison bars); null: yes for a
+    single run, no in a multirun (the sweep figures are the point there)."""
 
     def validate(self, key: str = "evaluate") -> None:
         require(

@@ -15,3 +15,7 @@ class DemandError(UamdacError):
 
 class SolveError(UamdacError):
     """A solve that returned no usable schedule (no incumbent, solver failure)."""
+
+
+class SweepFailed(UamdacError):
+    """Some runs of a sweep failed (the others finished and are in results.parquet)."""

@@ -18,7 +18,7 @@ import pandas as pd
 
 from uamdac.config import Config, HighsConfig
 from uamdac.corridors import setup
-from uamdac.demand import load_demand
+from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.evaluate import aggregate, slot_table
 from uamdac.model import HighsBackend
 from uamdac.policies import plan, weights_of
@@ -79,10 +79,14 @@ def config_columns(config: Config) -> dict[str, Any]:
     return flat
 
 
-def run(config: Config, backend: HighsBackend | None = None) -> Tables:
-    """Score every configured policy on the same demand. Pure: writes nothing."""
+def run(
+    config: Config, backend: HighsBackend | None = None, demand: AirspaceDemand | None = None
+) -> Tables:
+    """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
+    skips loading it (a sweep passes the demand it shares between runs)."""
     horizon, corridors = setup(config)
-    demand = load_demand(config, horizon, corridors)
+    if demand is None:
+        demand = load_demand(config, horizon, corridors)
     backend = backend or make_backend(config.solver)
     outcomes = [
         plan(name, demand.F, corridors, horizon, config, backend) for name in config.policy.names

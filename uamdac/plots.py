@@ -1,9 +1,16 @@
 """Figures. The only module that imports matplotlib/seaborn; every figure is drawn from the
-tidy tables alone, and saved atomically (temporary file, then rename)."""
+tidy tables alone, and saved atomically (temporary file, then rename).
+
+``python -m uamdac.plots <sweep folder>`` redraws a sweep's figures from its results.parquet
+(``--help`` for the metric, axis, policy and row options).
+"""
 
 from __future__ import annotations
 
+import argparse
 import os
+import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
@@ -15,7 +22,9 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
+from uamdac.errors import UamdacError
 from uamdac.pipeline import Tables
+from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, sweep_frame
 
 TITLES = {
     "dynamic": "Dynamic (MILP)",
@@ -121,3 +130,183 @@ def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
     return written
+
+
+# --------------------------------------------------------------------------- sweeps
+
+LABELS = {
+    "corridor.lanes": "lanes L",
+    "corridor.tau": "flush time τ (slots)",
+    "corridor.capacity": "aircraft per lane per slot K",
+    "demand.pc": "capture rate p_c",
+    "demand.seed": "demand seed",
+    "policy.c_u": "C_u",
+    "policy.c_s": "C_s",
+    "policy.c_w": "C_w",
+    "policy": "policy",
+    "served": "served aircraft",
+    "shortfall": "shortfall (aircraft)",
+    "shortfall_rate": "shortfall rate (%)",
+    "waste": "wasted capacity (aircraft-slots)",
+    "mean_utilization": "mean utilization (%)",
+    "deactivations": "deactivations",
+    "activations": "activations",
+    "flush_violations": "flush violations",
+    "objective": "objective Z",
+}
+PERCENT = ("mean_utilization", "shortfall_rate")
+
+
+def label(key: str) -> str:
+    return LABELS.get(key, key)
+
+
+def _shown(frame: pd.DataFrame, metric: str) -> pd.Series:
+    """A metric as drawn: fractions in percent."""
+    return frame[metric] * 100 if metric in PERCENT else frame[metric]
+
+
+def _tick(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else TITLES.get(str(value), str(value))
+
+
+def sweep_lines(
+    frame: pd.DataFrame, x: str, y: str | None, metrics: Sequence[str], title: str, path: Path
+) -> Path:
+    """One panel per metric against ``x``, one line per value of ``y`` (the paper's Fig. 8)."""
+    ncols = 2 if len(metrics) > 1 else 1
+    nrows = int(np.ceil(len(metrics) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False)
+    groups = list(frame.groupby(y, sort=True)) if y else [(None, frame)]
+    if y == "policy":
+        order = {name: n for n, name in enumerate(TITLES)}
+        groups.sort(key=lambda group: order.get(group[0], len(order)))
+    palette = sns.color_palette("viridis" if y != "policy" else "deep", len(groups))
+    xs = sorted(frame[x].unique())
+    for ax, metric in zip(axes.flat, metrics, strict=False):
+        for colour, (value, part) in zip(palette, groups, strict=True):
+            ax.plot(part[x], _shown(part, metric), marker="o", ms=4, lw=1.6, color=colour,
+                    label=_tick(value) if y else None)  # fmt: skip
+        ax.set_xticks(xs, [_tick(v) for v in xs])
+        ax.set_xlabel(label(x))
+        ax.set_title(label(metric), fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(metrics) :]:
+        ax.set_visible(False)
+    if y:
+        handles, labels = axes.flat[0].get_legend_handles_labels()
+        fig.legend(handles, labels, title=label(y), loc="center left", frameon=False,
+                   bbox_to_anchor=(1.0, 0.5))  # fmt: skip
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, path: Path) -> Path:
+    """``metric`` over the (x, y) grid, each cell annotated, y increasing upward."""
+    grid = frame.assign(value=_shown(frame, metric)).pivot(index=y, columns=x, values="value")
+    grid = grid.sort_index(ascending=False)
+    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * grid.shape[1], 1.2 + 0.45 * grid.shape[0]))
+    bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
+    whole = bool(np.allclose(grid.fillna(0), np.round(grid.fillna(0))))
+    sns.heatmap(grid, annot=True, fmt=".0f" if whole or metric in PERCENT else ".3g",
+                cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
+                cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
+    ax.set_xticklabels([_tick(v) for v in grid.columns])
+    ax.set_yticklabels([_tick(v) for v in grid.index], rotation=0)
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def write_sweep_figures(
+    results: pd.DataFrame,
+    outdir: Path,
+    x: str | None = None,
+    y: str | None = None,
+    metrics: Sequence[str] | None = None,
+    policy: str | None = None,
+    where: dict[str, str] | None = None,
+) -> list[Path]:
+    """The sweep figures of a results table: the four-panel lines (``sweep_lines.png``) and,
+    over two swept keys, one heatmap per metric (``heatmap_<metric>.png``).
+
+    Unset options come from the sweep's ``hydra.sweeper.figures`` (stored in the table), else
+    from the swept keys in the order they were typed: x the first, y the second (or one line
+    per policy when only one key was swept and several policies ran)."""
+    spec = results.attrs.get("figures", {})
+    swept = list(results.attrs.get("swept", []))
+    x = x or spec.get("x") or (swept[0] if swept else None)
+    if x is None:
+        raise UamdacError("no swept key to draw against: choose one with --x")
+    finished = results[results["status"] != "failed"]
+    several = finished["policy"].nunique() > 1
+    rest = [k for k in swept if k != x]
+    y = y or spec.get("y") or (rest[0] if rest else ("policy" if several else None))
+    metrics = list(metrics or spec.get("metrics") or SENSITIVITY_METRICS)
+    policy = policy or spec.get("policy")
+    if policy is None and y != "policy":
+        policy = "dynamic" if "dynamic" in set(finished["policy"]) else finished["policy"].iloc[0]
+    frame = sweep_frame(results, x, y, metrics, policy, where)
+    who = "Every policy" if y == "policy" else TITLES.get(policy, policy)
+    over = label(x) + (f" × {label(y)}" if y and y != "policy" else "")
+    points = finished.groupby([x, y] if y else [x])["run"].nunique().max()
+    mean = f", mean of {points} runs per point" if points > 1 else ""
+    filters = "".join(f", {k}={v}" for k, v in (where or {}).items())
+    written = [
+        sweep_lines(
+            frame,
+            x,
+            y,
+            metrics,
+            f"{who}, sweep over {over}{filters}{mean}",
+            outdir / "sweep_lines.png",
+        )
+    ]
+    if y and y != "policy" and frame[y].nunique() > 1:
+        for metric in metrics:
+            title = f"{who}: {label(metric)}{filters}{mean}"
+            path = outdir / f"heatmap_{metric}.png"
+            written.append(sweep_heatmap(frame, x, y, metric, title, path))
+    return written
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m uamdac.plots <sweep folder>``: redraw the sweep figures from results.parquet."""
+    parser = argparse.ArgumentParser(
+        prog="python -m uamdac.plots",
+        description="Redraw a sweep's figures from its results.parquet (no re-solve).",
+    )
+    parser.add_argument("folder", type=Path, help="a sweep folder (holding results.parquet)")
+    parser.add_argument("--metric", action="append", help="a column to draw (repeatable); "
+                        f"default: {', '.join(SENSITIVITY_METRICS)}")  # fmt: skip
+    parser.add_argument("--x", help="horizontal axis / heatmap columns (default: 1st swept key)")
+    parser.add_argument("--y", help="heatmap rows and one line per value (default: 2nd swept "
+                        "key); 'policy' draws one line per policy")  # fmt: skip
+    parser.add_argument("--policy", help="whose rows to draw (default: dynamic)")
+    parser.add_argument("--where", action="append", default=[], metavar="KEY=VALUE",
+                        help="keep rows whose column KEY equals VALUE (repeatable)")  # fmt: skip
+    parser.add_argument("--out", type=Path, help="where to write the PNGs (default: the folder)")
+    args = parser.parse_args(argv)
+    path = args.folder / RESULTS if args.folder.is_dir() else args.folder
+    try:
+        if not path.is_file():
+            raise UamdacError(f"{path}: no {RESULTS} here (is it a sweep folder?)")
+        where = dict(item.split("=", 1) for item in args.where if "=" in item)
+        if len(where) != len(args.where):
+            raise UamdacError(f"--where takes KEY=VALUE, got {args.where}")
+        outdir = args.out or path.parent
+        outdir.mkdir(parents=True, exist_ok=True)
+        written = write_sweep_figures(pd.read_parquet(path), outdir, args.x, args.y,
+                                      args.metric, args.policy, where)  # fmt: skip
+    except UamdacError as exc:
+        print(f"uamdac.plots: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"figures: {outdir} ({', '.join(p.name for p in written)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""A config source that shows the repository's ``sweeps/`` folder to Hydra as the group
+``sweep``, so ``python -m uamdac -m sweep=NAME`` loads ``sweeps/NAME.yaml`` in place.
+
+The primary config puts ``uamdac-sweeps://sweeps`` on its search path; a relative path is taken
+from the repository root (the folder holding ``uamdac/`` and ``conf/``), so the sweeps are
+found from any working directory, as ``conf/`` is.
+
+YAML 1.1 reads ``2:10`` as the base-60 integer 130, which would silently turn a lane range in
+a sweep file into one run with 130 lanes; this source reads its files with that rule removed,
+so an unquoted ``corridor.lanes: 2:10`` stays the range the user wrote.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import yaml
+from hydra.core.object_type import ObjectType
+from hydra.plugins.config_source import ConfigLoadError, ConfigResult, ConfigSource
+from omegaconf import OmegaConf
+from omegaconf._utils import get_yaml_loader
+
+GROUP = "sweep"
+
+_INT = re.compile(
+    r"""^(?:[-+]?0b[0-1_]+|[-+]?0[0-7_]+|[-+]?(?:0|[1-9][0-9_]*)|[-+]?0x[0-9a-fA-F_]+)$""",
+    re.X,
+)
+
+
+def sweep_yaml_loader() -> type:
+    """OmegaConf's YAML loader without YAML 1.1's sexagesimal integers (``2:10`` == 130)."""
+    base = get_yaml_loader()
+
+    class Loader(base):  # type: ignore[misc, valid-type]
+        pass
+
+    Loader.yaml_implicit_resolvers = {
+        first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:int"]
+        for first, resolvers in base.yaml_implicit_resolvers.items()
+    }
+    Loader.add_implicit_resolver("tag:yaml.org,2002:int", _INT, list("-+0123456789"))
+    return Loader
+
+
+class SweepsConfigSource(ConfigSource):
+    """The group ``sweep`` whose options are the ``*.yaml`` files of one folder."""
+
+    def __init__(self, provider: str, path: str) -> None:
+        super().__init__(provider=provider, path=path)
+        folder = Path(self.path)
+        if not folder.is_absolute():
+            import uamdac
+
+            folder = Path(uamdac.__file__).resolve().parents[1] / folder
+        self.folder = folder
+
+    @staticmethod
+    def scheme() -> str:
+        return "uamdac-sweeps"
+
+    def _file(self, config_path: str) -> Path | None:
+        group, _, name = config_path.partition("/")
+        if group != GROUP or not name or "/" in name:
+            return None
+        return self.folder / self._normalize_file_name(name)
+
+    def load_config(self, config_path: str) -> ConfigResult:
+        path = self._file(config_path)
+        if path is None or not path.is_file():
+            raise ConfigLoadError(f"Config not found : {config_path}")
+        text = path.read_text(encoding="utf-8")
+        cfg = OmegaConf.create(yaml.load(text, Loader=sweep_yaml_loader()) or {})
+        return ConfigResult(
+            config=cfg,
+            path=f"{self.scheme()}://{self.folder}",
+            provider=self.provider,
+            header=ConfigSource._get_header_dict(text[:512]),
+        )
+
+    def available(self) -> bool:
+        return self.folder.is_dir()
+
+    def is_group(self, config_path: str) -> bool:
+        return config_path in ("", GROUP) and self.available()
+
+    def is_config(self, config_path: str) -> bool:
+        path = self._file(config_path)
+        return path is not None and path.is_file()
+
+    def list(self, config_path: str, results_filter: ObjectType | None) -> list[str]:
+        if config_path == "" and results_filter in (None, ObjectType.GROUP):
+            return [GROUP] if self.available() else []
+        if config_path != GROUP or results_filter not in (None, ObjectType.CONFIG):
+            return []
+        return sorted(p.stem for p in self.folder.glob("*.yaml") if not p.name.startswith("."))
+
+    def __repr__(self) -> str:
+        return f"provider={self.provider}, path={self.scheme()}://{self.folder}"

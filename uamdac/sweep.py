@@ -1,0 +1,336 @@
+"""Sweep-level work: one job of a multirun, its resume record, shared demand, progress, and the
+sweep's one ``results.parquet``.
+
+A multirun job (:func:`run_job`) hashes its composed config and skips itself when its folder
+already holds a complete run of the same config; otherwise it runs, writes its tables
+atomically, and records ``run.json`` (status, config hash, seconds, error). A job that raises
+records ``status=failed`` with the error text and re-raises, so Hydra marks it failed while
+the other jobs go on. The sweeper then calls :func:`finish`, which gathers every job's
+``metrics.parquet`` (and one row per failed run) into ``results.parquet``, draws the sweep
+figures and reports the failures.
+
+Only pandas-level imports at module level: Hydra imports this module in the sweep's parent
+process to build the :class:`Progress` callback.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import logging
+import os
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+from hydra.core.utils import JobReturn, JobStatus
+from hydra.experimental.callback import Callback
+from omegaconf import DictConfig, OmegaConf
+
+from uamdac.errors import SweepFailed, UamdacError
+
+log = logging.getLogger(__name__)
+
+RESULTS = "results.parquet"
+RECORD = "run.json"
+STATE = ".sweep.json"
+PROGRESS = ".progress"
+CACHE = ".cache"
+
+RUN_COLUMNS = ("run", "run_dir", "config_hash", "run_seconds", "error")
+"""Columns results.parquet adds to each run's metrics rows."""
+THROUGHPUT = "served"
+"""The throughput column of the sensitivity figures (aircraft until passengers exist)."""
+SENSITIVITY_METRICS = (THROUGHPUT, "shortfall", "mean_utilization", "waste")
+"""The paper's four panels (Fig. 8): throughput, shortfall, mean utilization, waste."""
+NOT_DEMAND = ("corridor", "policy", "solver", "evaluate")
+"""Config groups that shape the policies and their scoring but never the demand F."""
+
+
+class RunFailed(Exception):
+    """A multirun job that failed; the message is the one-line error recorded in run.json."""
+
+
+# --------------------------------------------------------------------------- one job
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """A digest of a job's composed config (every value resolved, keys sorted)."""
+    text = OmegaConf.to_yaml(cfg, resolve=True, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def read_record(outdir: Path) -> dict[str, Any] | None:
+    path = outdir / RECORD
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def write_record(outdir: Path, record: dict[str, Any]) -> None:
+    """Write ``run.json`` atomically (temporary file, then rename)."""
+    tmp = outdir / f".{RECORD}.tmp"
+    tmp.write_text(json.dumps(record, indent=1))
+    os.replace(tmp, outdir / RECORD)
+
+
+def is_complete(outdir: Path, digest: str) -> bool:
+    """A finished run of the same config whose every output file is still there."""
+    record = read_record(outdir)
+    return (
+        record is not None
+        and record.get("status") == "ok"
+        and record.get("config_hash") == digest
+        and all((outdir / name).is_file() for name in record.get("files", []))
+    )
+
+
+def demand_key(config: Any, corridors: Sequence[Any]) -> dict[str, Any]:
+    """Everything a run's demand depends on: every config group except :data:`NOT_DEMAND`
+    (so a later ``dispatch`` group is part of the key without naming it here), and the
+    corridors' names and endpoints (never their lanes, capacity or flush time)."""
+    key = {
+        f.name: getattr(config, f.name)
+        for f in dataclasses.fields(config)
+        if f.name not in NOT_DEMAND
+    }
+    key["corridors"] = [(c.name, c.a, c.b) for c in corridors]
+    return key
+
+
+def _demand(key: dict[str, Any], config: Any, horizon: Any, corridors: Any) -> Any:
+    from uamdac.demand import load_demand
+
+    return load_demand(config, horizon, corridors)
+
+
+def memoised_demand(cache_dir: Path) -> Callable[[Any, Any, Any], Any]:
+    """``load_demand`` memoised on disk by :func:`demand_key`: the runs of a sweep that differ
+    only in corridor, policy, solver or evaluation settings share one demand."""
+    import joblib
+
+    cached = joblib.Memory(cache_dir, verbose=0).cache(_demand, ignore=["config", "corridors"])
+    return lambda config, horizon, corridors: cached(
+        demand_key(config, corridors), config, horizon, corridors
+    )
+
+
+def one_line(exc: BaseException) -> str:
+    """A user-facing error line: a :class:`UamdacError`'s message, else type and message."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if isinstance(exc, UamdacError) else f"{type(exc).__name__}: {text}"
+
+
+def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path) -> str:
+    """One multirun job: ``"skipped"`` when ``outdir`` already holds it, else ``"ok"``; raises
+    :class:`RunFailed` (after recording it) when the run fails for any reason."""
+    from uamdac.app import produce, typed_config
+    from uamdac.corridors import setup
+    from uamdac.pipeline import format_summary
+
+    for handler in logging.getLogger().handlers:  # the console shows progress; the log all
+        if type(handler) is logging.StreamHandler:
+            handler.setLevel(logging.WARNING)
+    digest = config_hash(cfg)
+    if is_complete(outdir, digest):
+        log.info("complete with the same config (hash %s): skipped", digest)
+        return "skipped"
+    (outdir / RECORD).unlink(missing_ok=True)
+    started = time.perf_counter()
+    try:
+        config = typed_config(cfg)
+        horizon, corridors = setup(config)
+        demand = memoised_demand(sweep_dir / CACHE)(config, horizon, corridors)
+        tables, written = produce(
+            config, outdir, figures=config.evaluate.figures is True, demand=demand
+        )
+    except Exception as exc:
+        message = one_line(exc)
+        log.error("run failed: %s", message, exc_info=not isinstance(exc, UamdacError))
+        write_record(outdir, {"status": "failed", "config_hash": digest, "error": message,
+                              "seconds": time.perf_counter() - started})  # fmt: skip
+        raise RunFailed(message) from None
+    write_record(outdir, {"status": "ok", "config_hash": digest, "error": None,
+                          "seconds": time.perf_counter() - started,
+                          "files": [p.name for p in written]})  # fmt: skip
+    log.info("finished:\n%s", format_summary(tables.summary))
+    return "ok"
+
+
+# --------------------------------------------------------------------------- progress
+
+
+def start(sweep_dir: Path, total: int) -> None:
+    """Reset the progress count of a sweep about to launch ``total`` jobs."""
+    (sweep_dir / PROGRESS).unlink(missing_ok=True)
+    (sweep_dir / STATE).write_text(json.dumps({"total": total, "started": time.time()}))
+
+
+def clock(seconds: float) -> str:
+    minutes, seconds = divmod(round(seconds), 60)
+    return f"{minutes // 60}:{minutes % 60:02d}:{seconds:02d}"
+
+
+class Progress(Callback):
+    """Prints ``finished/total, failures so far, elapsed`` as each multirun job ends.
+
+    It runs in the job's own process (a joblib worker, a submitit job), so the count is kept
+    in a file of the sweep folder that every job appends one line to."""
+
+    def on_job_end(self, config: DictConfig, job_return: JobReturn, **kwargs: Any) -> None:
+        if str(getattr(config.hydra.mode, "name", config.hydra.mode)) != "MULTIRUN":
+            return
+        sweep_dir = Path(config.hydra.sweep.dir)
+        if not (sweep_dir / STATE).is_file():
+            return
+        state = json.loads((sweep_dir / STATE).read_text())
+        if job_return.status == JobStatus.FAILED:
+            status = "failed"
+        else:
+            status = "skipped" if job_return.return_value == "skipped" else "ok"
+        with open(sweep_dir / PROGRESS, "a") as f:
+            f.write(f"{status} {config.hydra.job.num}\n")
+        seen = (sweep_dir / PROGRESS).read_text().split()[::2]
+        print(
+            f"[sweep] {len(seen)}/{state['total']} finished, {seen.count('failed')} failed, "
+            f"{seen.count('skipped')} skipped, {clock(time.time() - state['started'])} elapsed"
+            f" (run {config.hydra.job.num}: {status})",
+            flush=True,
+        )
+
+
+# --------------------------------------------------------------------------- results
+
+
+def flatten(cfg: DictConfig) -> dict[str, Any]:
+    """Every scalar of a composed config as ``group.key`` -> value (lists are left out)."""
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, node: Any) -> None:
+        for key, value in node.items():
+            if isinstance(value, dict):
+                walk(f"{prefix}{key}.", value)
+            elif isinstance(value, bool | int | float | str):
+                flat[f"{prefix}{key}"] = value
+
+    walk("", OmegaConf.to_container(cfg, resolve=True))
+    return flat
+
+
+def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """``pd.concat`` that keeps integer columns integer where failed rows leave gaps
+    (nullable ``Int64`` instead of float)."""
+    out = pd.concat(frames, ignore_index=True)
+    for column in out.columns:
+        kinds = {f[column].dtype.kind for f in frames if column in f and f[column].notna().any()}
+        if kinds == {"i"} and out[column].isna().any():
+            out[column] = out[column].astype("Int64")
+    return out
+
+
+def gather(sweep_dir: Path, returns: Sequence[JobReturn], swept: Sequence[str]) -> pd.DataFrame:
+    """One table of every job: its metrics rows, or one ``status=failed`` row with the error."""
+    frames = []
+    for ret in returns:
+        outdir = Path(ret.hydra_cfg.hydra.runtime.output_dir)
+        record = read_record(outdir) or {}
+        run = {
+            "run": int(ret.hydra_cfg.hydra.job.num),
+            "run_dir": os.path.relpath(outdir, sweep_dir),
+            "config_hash": record.get("config_hash") or config_hash(ret.cfg),
+            "run_seconds": record.get("seconds"),
+        }
+        if ret.status == JobStatus.COMPLETED and record.get("status") == "ok":
+            frames.append(pd.read_parquet(outdir / "metrics.parquet").assign(**run, error=None))
+        else:
+            error = record.get("error") or one_line(ret._return_value or RunFailed("no record"))
+            frames.append(pd.DataFrame([{**flatten(ret.cfg), **run, "status": "failed",
+                                         "error": error}]))  # fmt: skip
+    results = typed_concat(frames).sort_values("run", kind="stable").reset_index(drop=True)
+    ordered = ["run", *[c for c in results.columns if c not in RUN_COLUMNS], *RUN_COLUMNS[1:]]
+    results = results[ordered]
+    results.attrs["swept"] = [key for key in swept if key in results.columns]
+    return results
+
+
+def finish(
+    sweep_dir: Path, returns: Sequence[JobReturn], swept: Sequence[str], figures: dict[str, Any]
+) -> pd.DataFrame:
+    """Write ``results.parquet`` and the sweep figures, print where they are, and raise
+    :class:`SweepFailed` (after writing everything) when any run failed."""
+    from uamdac.pipeline import write_parquet
+
+    results = gather(sweep_dir, returns, swept)
+    results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
+    write_parquet(results, sweep_dir / RESULTS)
+    runs = results.drop_duplicates("run").set_index("run")
+    failed = runs.index[runs["status"] == "failed"].tolist()
+    state = json.loads((sweep_dir / STATE).read_text())
+    progress = sweep_dir / PROGRESS
+    seen = progress.read_text().split()[::2] if progress.is_file() else []
+    print(f"sweep: {len(runs)} runs ({len(runs) - len(failed)} ok, {seen.count('skipped')} of "
+          f"them skipped as already complete, {len(failed)} failed) in "
+          f"{clock(time.time() - state['started'])}")  # fmt: skip
+    print(f"results: {sweep_dir / RESULTS} ({len(results)} rows)")
+    if len(failed) < len(runs) and results.attrs["swept"]:
+        from uamdac import plots
+
+        try:
+            paths = plots.write_sweep_figures(results, sweep_dir)
+            print(f"figures: {sweep_dir} ({', '.join(p.name for p in paths)})")
+        except UamdacError as exc:
+            print(f"figures: not drawn: {exc}")
+    if failed:
+        logs = [str(sweep_dir / runs.loc[n, "run_dir"] / "uamdac.log") for n in failed[:5]]
+        more = f" and {len(failed) - 5} more" if len(failed) > 5 else ""
+        raise SweepFailed(
+            f"{len(failed)} of {len(runs)} runs failed (runs {', '.join(map(str, failed))}); "
+            f"logs: {', '.join(logs)}{more}; their errors are in {RESULTS} (column error)"
+        )
+    return results
+
+
+# --------------------------------------------------------------------------- figures' data
+
+
+def sweep_frame(
+    results: pd.DataFrame,
+    x: str,
+    y: str | None,
+    metrics: Sequence[str],
+    policy: str | None,
+    where: dict[str, str] | None = None,
+) -> pd.DataFrame:
+    """The values a sweep figure draws: one row per (x, y) with each metric.
+
+    Rows are the finished runs of ``policy`` (every policy when ``y`` is ``policy``) that
+    match ``where``; a run's corridors are summed (means and rates averaged), and runs that
+    share (x, y) — e.g. several seeds — are averaged. Raises :class:`UamdacError` naming the
+    column when the rows are ambiguous (a column other than corridor still varies)."""
+    from uamdac.errors import ConfigError
+
+    rows = results[results["status"] != "failed"]
+    for key in [x, *([y] if y else []), *metrics]:
+        if key not in rows.columns:
+            raise ConfigError(f"{key}: not a column of {RESULTS}")
+    for key, value in (where or {}).items():
+        if key not in rows.columns:
+            raise ConfigError(f"{key}: not a column of {RESULTS}")
+        rows = rows[rows[key].astype(str) == str(value)]
+    if policy is not None and y != "policy":
+        rows = rows[rows["policy"] == policy]
+    if rows.empty:
+        raise ConfigError(f"no finished rows for policy={policy} where={where or {}}")
+    keys = ["run", *(["policy"] if y == "policy" else []), "corridor"]
+    repeated = rows[rows.duplicated(keys, keep=False)]
+    if not repeated.empty:
+        varying = [c for c in repeated.columns if repeated.groupby(keys)[c].nunique().max() > 1]
+        raise ConfigError(
+            f"several rows per run and corridor differ in {', '.join(varying[:3])}: choose one "
+            f"with --where {varying[0]}=VALUE"
+        )
+    group = [x, *([y] if y else [])]
+    how = {m: ("mean" if m.startswith("mean_") or m.endswith("_rate") else "sum") for m in metrics}
+    per_run = rows.groupby([*dict.fromkeys(["run", *group])], sort=True).agg(how)
+    return per_run.groupby(group, sort=True)[list(metrics)].mean().reset_index()
