@@ -10,10 +10,11 @@ defaults:
   - _self_
   - sweep: null                      # sweep=NAME loads sweeps/NAME.yaml (a declared sweep)
   # Multiruns: colon ranges, all jobs run, one results.parquet (hydra_plugins/uamdac_sweeper),
-  # two jobs at a time. The launcher is set here because Hydra ignores a launcher override
-  # inside an experiment/sweep file for multirun; hydra/launcher=slurm picks the cluster.
+  # two joblib jobs at a time (conf/hydra/launcher/two_cores.yaml). The launcher is chosen
+  # here because Hydra ignores a launcher override inside a sweep file for multirun;
+  # hydra/launcher=slurm on the command line picks the cluster.
   - override hydra/sweeper: uamdac
-  - override hydra/launcher: joblib
+  - override hydra/launcher: two_cores
 
 hydra:
   searchpath:
@@ -23,8 +24,6 @@ hydra:
   sweep:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
-  launcher:
-    n_jobs: 2
   callbacks:
     progress:
       _target_: uamdac.sweep.Progress

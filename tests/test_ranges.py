@@ -1,0 +1,146 @@
+"""The colon range: exact values and types, every error, and the sweep files that use it."""
+
+from __future__ import annotations
+
+from decimal import Decimal
+
+import pytest
+from conftest import CONF, ROOT
+from hydra import compose, initialize_config_dir
+from hydra.core.override_parser.overrides_parser import OverridesParser
+from hydra.errors import ConfigCompositionException, HydraException
+
+from hydra_plugins.uamdac_sweeper import ranges
+from hydra_plugins.uamdac_sweeper.sweeper import expand_argument
+from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource
+
+SWEEPS = sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml"))
+
+
+@pytest.mark.parametrize(
+    ("text", "values"),
+    [
+        ("0.1:0.8", ["0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8"]),
+        ("2:10", [str(n) for n in range(2, 11)]),
+        ("2:10:2", ["2", "4", "6", "8", "10"]),
+        ("0.1:0.3:0.05", ["0.1", "0.15", "0.2", "0.25", "0.3"]),
+        ("0.10:0.13", ["0.1", "0.11", "0.12", "0.13"]),  # the finest place written: 0.01
+        ("-1:1", ["-1", "0", "1"]),
+        ("0:1:0.3", ["0", "0.3", "0.6", "0.9"]),  # stops at the last value below stop
+        ("5:5", ["5"]),
+        ("2.0:4.0:1", ["2", "3", "4"]),
+    ],
+)
+def test_expansion_gives_exact_decimals(text, values):
+    expanded = ranges.expand(text)
+    assert [ranges.fmt(v) for v in expanded] == values
+    assert all(isinstance(v, Decimal) for v in expanded)
+
+
+@pytest.fixture(scope="module")
+def primary():
+    """The composed primary config of a multirun (with its hydra node), as the sweeper sees it."""
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        return compose(config_name="config", return_hydra_config=True)
+
+
+def expand(text: str, cfg) -> str:
+    (override,) = OverridesParser.create().parse_overrides([text])
+    return expand_argument(text, override, cfg)
+
+
+def swept_values(text: str, cfg) -> list:
+    """The typed values Hydra hands the jobs for one expanded argument."""
+    (override,) = OverridesParser.create().parse_overrides([expand(text, cfg)])
+    return list(override.sweep_iterator()) if override.is_sweep_override() else [override.value()]
+
+
+def test_integer_keys_get_integers_and_float_keys_exact_floats(primary):
+    assert expand("corridor.lanes=2:10:2", primary) == "corridor.lanes=2,4,6,8,10"
+    lanes = swept_values("corridor.lanes=2:10:2", primary)
+    assert lanes == [2, 4, 6, 8, 10] and all(type(v) is int for v in lanes)
+    weights = swept_values("policy.c_s=0.1:0.3:0.1", primary)
+    assert weights == [0.1, 0.2, 0.3] and all(type(v) is float for v in weights)
+    assert 0.1 + 0.2 != 0.3 and weights[2] == 0.3  # no float drift
+    assert swept_values("policy.c_w=0:0.02", primary) == [0, 0.01, 0.02]
+    assert expand("+corridor.lanes=2:3", primary) == "+corridor.lanes=2,3"  # prefix kept
+
+
+def test_other_values_and_sweep_syntax_pass_through(primary):
+    for text in ("corridor.lanes=2,4", "corridor.lanes=range(2,5)", "policy.c_s=choice(0,1)",
+                 "policy.c_s=0.5", "horizon.start=05:00", "policy.names=[dynamic]",
+                 "demand.seed=glob(*)"):  # fmt: skip
+        assert expand(text, primary) == text
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("demand.seed=8:1", r"^demand.seed: stop 1 is below start 8 in the range '8:1'"),
+        ("policy.c_s=0.8:0.1", r"^policy.c_s: stop 0.1 is below start 0.8"),
+        ("demand.seed=a:b", r"^demand.seed: 'a' is not a number in the range 'a:b'$"),
+        ("policy.c_s=0.1:x", r"^policy.c_s: 'x' is not a number"),
+        ("policy.c_s=0:1:0", r"^policy.c_s: the step must be > 0, got 0 "),
+        ("policy.c_s=0:1:-0.5", r"^policy.c_s: the step must be > 0, got -0.5 "),
+        ("demand.seed=1:2:3:4", r"^demand.seed: a range is start:stop or start:stop:step"),
+        ("demand.seed=1:", r"^demand.seed: '' is not a number"),
+        ("corridor.lanes=2:10:0.5", r"^corridor.lanes: the range '2:10:0.5' gives 2.5 on an "
+                                    r"integer key$"),
+        ("corridor.lanes=0:100000", r"^corridor.lanes: the range '0:100000' gives 100001 values"),
+        ("evaluate.figures=0:1", r"^evaluate.figures: a range needs a numeric key; this one is "
+                                 r"bool"),
+        ("corridor.y0=0:2", r"^corridor.y0: a range needs a numeric key; this one is list"),
+    ],
+)  # fmt: skip
+def test_malformed_ranges_are_one_line_errors_naming_the_key(primary, text, message):
+    with pytest.raises(HydraException, match=message) as err:
+        expand(text, primary)
+    assert "\n" not in str(err.value)
+
+
+def test_a_single_run_still_rejects_a_range_and_keeps_clock_times():
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        with pytest.raises(ConfigCompositionException):
+            compose(config_name="config", overrides=["corridor.lanes=2:4"])
+        cfg = compose(config_name="config", overrides=["horizon.start=05:00"])
+    assert cfg.horizon.start == "05:00"
+
+
+def test_sweep_files_keep_unquoted_ranges_as_ranges(tmp_path):
+    (tmp_path / "t.yaml").write_text(
+        "# @package _global_\nhydra:\n  sweeper:\n    params:\n      corridor.lanes: 2:10\n"
+        "corridor:\n  tau: 3\n"
+    )
+    source = SweepsConfigSource(provider="test", path=f"uamdac-sweeps://{tmp_path}")
+    loaded = source.load_config("sweep/t")
+    assert loaded.config.hydra.sweeper.params["corridor.lanes"] == "2:10"  # YAML 1.1 says 130
+    assert loaded.config.corridor.tau == 3 and loaded.header["package"] == "_global_"
+    assert source.list("sweep", None) == ["t"] and source.is_group("sweep")
+
+
+@pytest.mark.parametrize("name", SWEEPS)
+def test_every_sweep_file_composes_as_the_group_sweep(name):
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        cfg = compose(config_name="config", overrides=[f"sweep={name}"], return_hydra_config=True)
+    params = cfg.hydra.sweeper.params
+    assert params and all(isinstance(v, str) for v in params.values())
+    assert str(cfg.hydra.mode) == "RunMode.MULTIRUN"
+
+
+def test_the_declared_sweeps_are_the_papers():
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+
+        def params(name):
+            cfg = compose(config_name="config", overrides=[f"sweep={name}"],
+                          return_hydra_config=True)  # fmt: skip
+            return dict(cfg.hydra.sweeper.params), cfg
+
+        sensitivity, cfg = params("sensitivity")
+        lanes, _ = params("lanes")
+        flush, _ = params("flush")
+    assert sensitivity == {"corridor.lanes": "2,4,6,8,10", "demand.pc": "0.1:0.8"}
+    assert list(cfg.policy.names) == ["dynamic"] and cfg.corridor.tau == 2
+    assert [ranges.fmt(v) for v in ranges.expand(lanes["corridor.lanes"])] == [
+        str(n) for n in range(2, 11)
+    ]
+    assert flush == {"corridor.tau": "0:4"}

@@ -1,0 +1,170 @@
+"""Real multiruns in subprocesses: Hydra's multirun, the joblib launcher (and submitit_local),
+the results table, the sweep figures, failure isolation, and resume after a kill."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from conftest import ROOT
+from omegaconf import OmegaConf
+
+TIMINGS = ["build_seconds", "solve_seconds", "run_seconds"]
+
+
+def uamdac(*args: str, module: str = "uamdac") -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", module, *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=600)  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def four_runs(tmp_path_factory):
+    """2 lane counts × C_s 0.1:0.3:0.2 (0.1, then 0.3 computed as 0.1 + 0.2), two policies."""
+    sweep = tmp_path_factory.mktemp("sweep") / "four"
+    proc = uamdac("-m", "corridor.lanes=2,4", "policy.c_s=0.1:0.3:0.2",
+                  "policy.names=[dynamic,greedy]", f"hydra.sweep.dir={sweep}")  # fmt: skip
+    return sweep, proc
+
+
+def test_a_four_run_multirun_gathers_one_typed_results_table(four_runs):
+    sweep, proc = four_runs
+    assert proc.returncode == 0, proc.stderr
+    results = pd.read_parquet(sweep / "results.parquet")
+    assert len(results) == 4 * 2  # runs x policies
+    assert sorted(results["run"].unique()) == [0, 1, 2, 3]
+    assert results["corridor.lanes"].dtype == "int64" and results["policy.c_s"].dtype == "float64"
+    points = set(zip(results["corridor.lanes"], results["policy.c_s"], strict=True))
+    assert points == {(2, 0.1), (2, 0.3), (4, 0.1), (4, 0.3)}  # 0.3 exactly, not 0.1 + 0.2
+    assert (results["lanes"] == results["corridor.lanes"]).all()  # the value reached the model
+    assert set(results["policy"]) == {"dynamic", "greedy"}
+    assert set(results["status"]) == {"optimal", "ok"} and results["error"].isna().all()
+    for column in ("shortfall", "waste", "mean_utilization", "served", "config_hash", "run_dir"):
+        assert results[column].notna().all(), column
+    assert results.attrs["swept"] == ["corridor.lanes", "policy.c_s"]
+    # what the user typed, in multirun.yaml
+    assert "policy.c_s=0.1:0.3:0.2" in OmegaConf.load(sweep / "multirun.yaml").hydra.overrides.task
+
+
+def test_the_multirun_shows_progress_shares_demand_and_skips_run_figures(four_runs):
+    sweep, proc = four_runs
+    assert "Joblib.Parallel(n_jobs=2," in proc.stdout  # two workers
+    assert "[sweep] 4/4 finished, 0 failed" in proc.stdout
+    assert "elapsed" in proc.stdout and f"results: {sweep / 'results.parquet'}" in proc.stdout
+    # four runs that differ in lanes and weights only: one demand, generated once
+    assert len(list((sweep / ".cache").rglob("output.pkl"))) == 1
+    assert not list(sweep.glob("[0-9]*/*.png"))
+    for name in ("sweep_lines.png", "heatmap_served.png", "heatmap_shortfall.png",
+                 "heatmap_mean_utilization.png", "heatmap_waste.png"):  # fmt: skip
+        assert (sweep / name).stat().st_size > 10_000, name
+
+
+def test_the_plots_command_redraws_from_results_alone(four_runs, tmp_path):
+    sweep, _ = four_runs
+    out = tmp_path / "figs"
+    proc = uamdac(str(sweep), "--metric", "deactivations", "--x", "policy.c_s", "--y",
+                  "corridor.lanes", "--policy", "dynamic", "--out", str(out),
+                  module="uamdac.plots")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    pngs = sorted(p.name for p in out.glob("*.png"))
+    assert pngs == ["heatmap_deactivations.png", "sweep_lines.png"]
+    assert all((out / name).stat().st_size > 5_000 for name in pngs)
+    lines = uamdac(str(sweep), "--y", "policy", "--out", str(tmp_path / "p"), module="uamdac.plots")
+    assert lines.returncode == 0 and (tmp_path / "p" / "sweep_lines.png").is_file()
+    bad = uamdac(str(sweep), "--metric", "nope", module="uamdac.plots")
+    assert bad.returncode == 2
+    assert bad.stderr.strip() == "uamdac.plots: error: nope: not a column of results.parquet"
+
+
+def test_one_failing_grid_point_leaves_the_others_and_is_recorded(tmp_path):
+    sweep = tmp_path / "failing"
+    proc = uamdac("-m", "corridor.lanes=0,2,4", "policy.names=[dynamic]",
+                  f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert proc.returncode == 1
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith("uamdac: error: 1 of 3 runs failed (runs 0); logs: ")
+    assert str(sweep / "0" / "uamdac.log") in line
+    assert "must be an integer >= 1" in (sweep / "0" / "uamdac.log").read_text()
+    results = pd.read_parquet(sweep / "results.parquet")
+    failed = results[results["status"] == "failed"]
+    assert len(failed) == 1 and failed["corridor.lanes"].item() == 0
+    assert failed["error"].item() == "corridor.lanes: must be an integer >= 1, got 0"
+    done = results[results["status"] != "failed"]
+    assert sorted(done["corridor.lanes"]) == [2, 4] and done["shortfall"].notna().all()
+    assert results["corridor.lanes"].dtype == "int64"
+    assert str(results["shortfall"].dtype) == "Int64"  # an integer column, with a gap
+    assert "[sweep] 3/3 finished, 1 failed" in proc.stdout
+    assert (sweep / "sweep_lines.png").is_file()  # the finished runs are still drawn
+
+
+def test_a_malformed_range_stops_before_any_job(tmp_path):
+    sweep = tmp_path / "bad"
+    proc = uamdac("-m", "corridor.lanes=2,4", "policy.c_s=0.8:0.1", f"hydra.sweep.dir={sweep}")
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        "uamdac: error: policy.c_s: stop 0.1 is below start 0.8 in the range '0.8:0.1' "
+        "(ranges count upward)"
+    )
+    assert not sweep.exists()
+
+
+def test_a_declared_sweep_runs_without_dash_m_and_the_command_line_narrows_it(tmp_path):
+    sweep = tmp_path / "flush"
+    proc = uamdac("sweep=flush", "corridor.tau=0,3", "policy.names=[dynamic,greedy]",
+                  f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    results = pd.read_parquet(sweep / "results.parquet")
+    assert sorted(results["corridor.tau"].unique()) == [0, 3] and len(results) == 4
+    assert results.attrs["figures"]["y"] == "policy"
+
+
+def sweep_command(sweep: Path) -> list[str]:
+    return [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2:7", "policy.names=[dynamic]",
+            f"hydra.sweep.dir={sweep}"]  # fmt: skip
+
+
+def comparable(results: pd.DataFrame) -> pd.DataFrame:
+    return results.drop(columns=TIMINGS).sort_values(["run", "policy"]).reset_index(drop=True)
+
+
+@pytest.mark.slow
+def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
+    whole = tmp_path / "whole"
+    subprocess.run(sweep_command(whole), cwd=ROOT, check=True, capture_output=True, timeout=600)
+
+    resumed = tmp_path / "resumed"
+    proc = subprocess.Popen(sweep_command(resumed), cwd=ROOT, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
+    deadline = time.monotonic() + 300
+    while len(list(resumed.glob("*/run.json"))) < 2 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its workers, mid-way
+    proc.wait()
+    finished = len(list(resumed.glob("*/run.json")))
+    assert 2 <= finished < 6 and not (resumed / "results.parquet").exists()
+
+    again = subprocess.run(sweep_command(resumed), cwd=ROOT, capture_output=True, text=True,
+                           timeout=600)  # fmt: skip
+    assert again.returncode == 0, again.stderr
+    assert again.stdout.count(": skipped)") >= 2
+    pd.testing.assert_frame_equal(
+        comparable(pd.read_parquet(resumed / "results.parquet")),
+        comparable(pd.read_parquet(whole / "results.parquet")),
+    )
+
+
+@pytest.mark.slow
+def test_submitit_local_runs_a_two_run_sweep(tmp_path):
+    sweep = tmp_path / "submitit"
+    proc = uamdac("-m", "hydra/launcher=slurm_local", "corridor.lanes=2,4",
+                  "policy.names=[dynamic]", f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    results = pd.read_parquet(sweep / "results.parquet")
+    assert sorted(results["corridor.lanes"]) == [2, 4]
+    assert (results["status"] == "optimal").all()
+    assert list(sweep.glob(".submitit/*"))  # submitit's own job folders
