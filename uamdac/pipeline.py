@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,6 +19,7 @@ from uamdac.config import Config, HighsConfig
 from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.evaluate import aggregate, slot_table
+from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
 from uamdac.policies import plan, weights_of
 
@@ -133,13 +133,6 @@ def run(
         summary=summary.reset_index(drop=True),
         extra=demand.tables,
     )
-
-
-def write_parquet(frame: pd.DataFrame, path: Path) -> None:
-    """Write atomically: a temporary file in the same folder, then a rename."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
 
 
 def write_tables(tables: Tables, outdir: Path) -> list[Path]:

@@ -12,6 +12,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -23,8 +24,10 @@ import pandas as pd
 import seaborn as sns
 
 from uamdac.errors import UamdacError
-from uamdac.pipeline import Tables
 from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, sweep_frame
+
+if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
+    from uamdac.pipeline import Tables
 
 TITLES = {
     "dynamic": "Dynamic (MILP)",

@@ -31,6 +31,7 @@ from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
 from uamdac.errors import SweepFailed, UamdacError
+from uamdac.files import write_parquet
 
 log = logging.getLogger(__name__)
 
@@ -259,8 +260,6 @@ def finish(
 ) -> pd.DataFrame:
     """Write ``results.parquet`` and the sweep figures, print where they are, and raise
     :class:`SweepFailed` (after writing everything) when any run failed."""
-    from uamdac.pipeline import write_parquet
-
     results = gather(sweep_dir, returns, swept)
     results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
     write_parquet(results, sweep_dir / RESULTS)

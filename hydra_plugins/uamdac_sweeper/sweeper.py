@@ -22,6 +22,7 @@ untouched (``horizon.start=05:00`` on a string key stays a clock time).
 
 import functools
 import logging
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from pathlib import Path
@@ -193,6 +194,22 @@ class UamdacSweeper(BasicSweeper):
         parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
         parsed = parser.parse_overrides(texts)
         return [expand_argument(t, o, self.config) for t, o in zip(texts, parsed, strict=True)]
+
+    def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
+        """Compose, before launching, the fewest jobs that between them hold every
+        ``key=value`` of the batch (for a 5 × 8 grid: 12 jobs, not 40).
+
+        The basic sweeper composes every job serially here (~0.1 s each, repeated by the job
+        itself), which was the largest serial cost of a sweep. A typo'd key, a wrong type or an
+        unknown option in any swept value still fails before any job starts; a combination
+        that only fails together fails as its own run, recorded in results.parquet."""
+        seen: set[str] = set()
+        covering = []
+        for job in batch:
+            if not seen.issuperset(job):
+                covering.append(job)
+                seen.update(job)
+        super().validate_batch_is_legal(covering)
 
     def sweep(self, arguments: list[str]) -> Any:
         assert self.config is not None and self.launcher is not None
