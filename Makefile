@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-.PHONY: help install run test test-fast lint format bench clean
+.PHONY: help install run sweep paper test test-fast lint format bench clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
@@ -21,6 +21,12 @@ install: $(STAMP) ## create .venv and install uamdac with its dev tools
 
 run: $(STAMP) ## one run of the default day: four policies, tables and figures under outputs/
 	$(PY) -m uamdac $(ARGS)
+
+sweep: $(STAMP) ## the paper's sensitivity sweep (40 runs, 2 workers): results.parquet + figures
+	$(PY) -m uamdac -m sweep=sensitivity $(ARGS)
+
+paper: $(STAMP) ## comparison + lanes + sensitivity runs, then outputs/paper/REPORT.md (ours vs paper)
+	$(PY) -m uamdac.report $(ARGS)
 
 test: $(STAMP) ## the whole test suite (slow tests included, as in CI)
 	$(PY) -m pytest

@@ -120,6 +120,56 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
     return save(fig, path)
 
 
+def demand_per_direction(demand: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Airspace demand F per direction over the day (paper Fig. 3)."""
+    rows = demand[demand["corridor"] == corridor]
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    for colour, (direction, part) in zip(
+        sns.color_palette("deep"), rows.groupby("direction", sort=False), strict=False
+    ):
+        hours = clock_hours(part)
+        edges = np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+        ax.stairs(part["aircraft"], edges, color=colour, lw=1.6, fill=False,
+                  label=f"{direction} ({int(part['aircraft'].sum()):,} aircraft)")  # fmt: skip
+    ax.set_ylabel("aircraft entering / slot")
+    _hour_axis(ax)
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False)
+    ax.set_title(f"Airspace demand per direction, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def lane_schedules(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Active lanes per direction over the day for each policy (paper Fig. 6)."""
+    rows = schedule[schedule["corridor"] == corridor]
+    policies = list(dict.fromkeys(rows["policy"]))
+    directions = list(dict.fromkeys(rows["direction"]))
+    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    ncols = 2 if len(policies) > 1 else 1
+    nrows = int(np.ceil(len(policies) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.0 * nrows), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    for ax, policy in zip(axes.flat, policies, strict=False):
+        for direction in directions:
+            part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
+            hours = clock_hours(part)
+            edges = np.append(hours, hours[-1] + (hours[1] - hours[0]))
+            ax.stairs(part["lanes"], edges, color=palette[direction], lw=1.8, label=direction)
+        ax.set_title(TITLES.get(policy, policy))
+        ax.set_ylabel("active lanes")
+        _hour_axis(ax)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(policies) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(directions), frameon=False,
+               bbox_to_anchor=(0.5, -0.03))  # fmt: skip
+    fig.suptitle(f"Lane schedule of each policy, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
     """The per-run figures: capacity against demand per corridor, and the comparison bars."""
     corridors = list(dict.fromkeys(tables.schedule["corridor"]))

@@ -16,6 +16,7 @@ process to build the :class:`Progress` callback.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import logging
@@ -58,10 +59,21 @@ class RunFailed(Exception):
 # --------------------------------------------------------------------------- one job
 
 
+@functools.cache
+def code_digest() -> str:
+    """A digest of uamdac's own source, so a resumed sweep reruns every run after a code change
+    instead of keeping results the current code would not produce."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).resolve().parent.rglob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()
+
+
 def config_hash(cfg: DictConfig) -> str:
-    """A digest of a job's composed config (every value resolved, keys sorted)."""
+    """A digest of a job's composed config (every value resolved, keys sorted) and of the code
+    (:func:`code_digest`) that turns it into tables."""
     text = OmegaConf.to_yaml(cfg, resolve=True, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
+    return hashlib.sha256(f"{code_digest()}\n{text}".encode()).hexdigest()[:16]
 
 
 def read_record(outdir: Path) -> dict[str, Any] | None:
