@@ -48,6 +48,9 @@ hydra:
         python -m uamdac demand=series demand.path=my_demand.csv
         python -m uamdac corridor=pair                      # a two-corridor set
         python -m uamdac --cfg job                          # print the resolved config
+        python -m uamdac -m corridor.lanes=2,4,6 policy.c_s=0:1:0.25  # a sweep (2 workers)
+        python -m uamdac -m sweep=NAME                      # a declared sweep, sweeps/NAME.yaml
+        python -m uamdac.plots outputs/multirun/<date>/<time>   # redraw a sweep's figures
       Keys and their meaning: README.md, section "Configuration".
     template: |
       ${hydra.help.header}

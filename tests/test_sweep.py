@@ -168,3 +168,37 @@ def test_submitit_local_runs_a_two_run_sweep(tmp_path):
     assert sorted(results["corridor.lanes"]) == [2, 4]
     assert (results["status"] == "optimal").all()
     assert list(sweep.glob(".submitit/*"))  # submitit's own job folders
+
+
+def results_table(**extra) -> pd.DataFrame:
+    """A hand-made results table: 2 runs (lanes 2, 4) × 2 corridors, dynamic only."""
+    rows = []
+    for run, lanes in ((0, 2), (1, 4)):
+        for corridor, served in (("A-B", 10 * lanes), ("C-D", lanes)):
+            rows.append({"run": run, "policy": "dynamic", "corridor": corridor, "status": "optimal",
+                         "corridor.lanes": lanes, "served": served,
+                         "mean_utilization": 0.5 if corridor == "A-B" else 0.7})  # fmt: skip
+    return pd.DataFrame(rows).assign(**extra)
+
+
+def test_sweep_figures_sum_corridors_and_average_rates():
+    from uamdac.sweep import sweep_frame
+
+    frame = sweep_frame(results_table(), "corridor.lanes", None, ["served", "mean_utilization"],
+                        "dynamic")  # fmt: skip
+    assert frame.to_dict("list") == {
+        "corridor.lanes": [2, 4], "served": [22.0, 44.0], "mean_utilization": [0.6, 0.6],
+    }  # fmt: skip
+
+
+def test_sweep_figures_name_a_column_that_makes_rows_ambiguous():
+    from uamdac.errors import UamdacError
+    from uamdac.sweep import sweep_frame
+
+    enforced = results_table(mode="enforced").assign(served=lambda f: f["served"] - 1)
+    doubled = pd.concat([results_table(mode="as_scheduled"), enforced])
+    with pytest.raises(UamdacError, match=r"differ in .*mode.*--where mode=VALUE"):
+        sweep_frame(doubled, "corridor.lanes", None, ["served"], "dynamic")
+    one = sweep_frame(doubled, "corridor.lanes", None, ["served"], "dynamic",
+                      where={"mode": "enforced"})  # fmt: skip
+    assert one["served"].tolist() == [20.0, 42.0]

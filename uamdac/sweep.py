@@ -15,14 +15,17 @@ process to build the :class:`Progress` callback.
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import functools
 import hashlib
 import json
 import logging
 import os
+import shutil
+import threading
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -175,8 +178,9 @@ def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path) -> str:
 
 
 def start(sweep_dir: Path, total: int) -> None:
-    """Reset the progress count of a sweep about to launch ``total`` jobs."""
-    (sweep_dir / PROGRESS).unlink(missing_ok=True)
+    """Reset the progress of a sweep about to launch ``total`` jobs."""
+    shutil.rmtree(sweep_dir / PROGRESS, ignore_errors=True)
+    (sweep_dir / PROGRESS).mkdir(parents=True)
     (sweep_dir / STATE).write_text(json.dumps({"total": total, "started": time.time()}))
 
 
@@ -185,32 +189,63 @@ def clock(seconds: float) -> str:
     return f"{minutes // 60}:{minutes % 60:02d}:{seconds:02d}"
 
 
-class Progress(Callback):
-    """Prints ``finished/total, failures so far, elapsed`` as each multirun job ends.
+def finished(sweep_dir: Path) -> dict[int, str]:
+    """Job number -> ok | skipped | failed, for every job of this sweep that has ended."""
+    folder = sweep_dir / PROGRESS
+    return {int(p.name): p.read_text() for p in folder.iterdir()} if folder.is_dir() else {}
 
-    It runs in the job's own process (a joblib worker, a submitit job), so the count is kept
-    in a file of the sweep folder that every job appends one line to."""
+
+class Progress(Callback):
+    """Marks each multirun job's end in ``.progress/<job number>`` of the sweep folder.
+
+    It runs in the job's own process (a joblib worker, a submitit or SLURM job), so each job
+    writes its own file (safe on a cluster's shared file system) and :func:`watch`, in the
+    sweep's parent, prints the count."""
 
     def on_job_end(self, config: DictConfig, job_return: JobReturn, **kwargs: Any) -> None:
         if str(getattr(config.hydra.mode, "name", config.hydra.mode)) != "MULTIRUN":
             return
-        sweep_dir = Path(config.hydra.sweep.dir)
-        if not (sweep_dir / STATE).is_file():
+        folder = Path(config.hydra.sweep.dir) / PROGRESS
+        if not folder.is_dir():
             return
-        state = json.loads((sweep_dir / STATE).read_text())
         if job_return.status == JobStatus.FAILED:
             status = "failed"
         else:
             status = "skipped" if job_return.return_value == "skipped" else "ok"
-        with open(sweep_dir / PROGRESS, "a") as f:
-            f.write(f"{status} {config.hydra.job.num}\n")
-        seen = (sweep_dir / PROGRESS).read_text().split()[::2]
-        print(
-            f"[sweep] {len(seen)}/{state['total']} finished, {seen.count('failed')} failed, "
-            f"{seen.count('skipped')} skipped, {clock(time.time() - state['started'])} elapsed"
-            f" (run {config.hydra.job.num}: {status})",
-            flush=True,
-        )
+        tmp = folder / f".{config.hydra.job.num}"
+        tmp.write_text(status)
+        os.replace(tmp, folder / str(config.hydra.job.num))
+
+
+@contextlib.contextmanager
+def watch(sweep_dir: Path, total: int, every: float = 0.25) -> Iterator[None]:
+    """While the jobs run, print ``[sweep] finished/total, failed, skipped, elapsed`` as each
+    job ends (the launcher only returns when all have)."""
+    started = json.loads((sweep_dir / STATE).read_text())["started"]
+    shown: set[int] = set()
+    stop = threading.Event()
+
+    def report() -> None:
+        ended = finished(sweep_dir)
+        for num in sorted(set(ended) - shown):
+            shown.add(num)
+            statuses = [ended[n] for n in shown]
+            print(f"[sweep] {len(shown)}/{total} finished, {statuses.count('failed')} failed, "
+                  f"{statuses.count('skipped')} skipped, {clock(time.time() - started)} "
+                  f"elapsed (run {num}: {ended[num]})", flush=True)  # fmt: skip
+
+    def loop() -> None:
+        while not stop.wait(every):
+            report()
+
+    thread = threading.Thread(target=loop, name="sweep-progress", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+        report()
 
 
 # --------------------------------------------------------------------------- results
@@ -278,9 +313,8 @@ def finish(
     runs = results.drop_duplicates("run").set_index("run")
     failed = runs.index[runs["status"] == "failed"].tolist()
     state = json.loads((sweep_dir / STATE).read_text())
-    progress = sweep_dir / PROGRESS
-    seen = progress.read_text().split()[::2] if progress.is_file() else []
-    print(f"sweep: {len(runs)} runs ({len(runs) - len(failed)} ok, {seen.count('skipped')} of "
+    skipped = list(finished(sweep_dir).values()).count("skipped")
+    print(f"sweep: {len(runs)} runs ({len(runs) - len(failed)} ok, {skipped} of "
           f"them skipped as already complete, {len(failed)} failed) in "
           f"{clock(time.time() - state['started'])}")  # fmt: skip
     print(f"results: {sweep_dir / RESULTS} ({len(results)} rows)")
@@ -337,6 +371,7 @@ def sweep_frame(
     repeated = rows[rows.duplicated(keys, keep=False)]
     if not repeated.empty:
         varying = [c for c in repeated.columns if repeated.groupby(keys)[c].nunique().max() > 1]
+        varying.sort(key=lambda c: pd.api.types.is_numeric_dtype(rows[c]))  # labels first
         raise ConfigError(
             f"several rows per run and corridor differ in {', '.join(varying[:3])}: choose one "
             f"with --where {varying[0]}=VALUE"

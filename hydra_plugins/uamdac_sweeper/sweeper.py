@@ -235,11 +235,12 @@ class UamdacSweeper(BasicSweeper):
 
         returns = []
         initial_job_idx = 0
-        while not self.is_done():
-            batch = self.get_job_batch()
-            self.validate_batch_is_legal(batch)
-            results = self.launcher.launch(batch, initial_job_idx=initial_job_idx)
-            initial_job_idx += len(batch)
-            returns.append(results)
+        with sweep_module.watch(sweep_dir, total):
+            while not self.is_done():
+                batch = self.get_job_batch()
+                self.validate_batch_is_legal(batch)
+                results = self.launcher.launch(batch, initial_job_idx=initial_job_idx)
+                initial_job_idx += len(batch)
+                returns.append(results)
         sweep_module.finish(sweep_dir, [r for batch in returns for r in batch], swept, self.figures)
         return returns
