@@ -4,6 +4,7 @@ the results table, the sweep figures, failure isolation, and resume after a kill
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -151,7 +152,8 @@ def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
     again = subprocess.run(sweep_command(resumed), cwd=ROOT, capture_output=True, text=True,
                            timeout=600)  # fmt: skip
     assert again.returncode == 0, again.stderr
-    assert again.stdout.count(": skipped)") >= 2
+    skipped = re.search(r"\((\d+) ok, (\d+) of them skipped as already complete", again.stdout)
+    assert skipped and skipped.group(1) == "6" and int(skipped.group(2)) >= 2, again.stdout
     pd.testing.assert_frame_equal(
         comparable(pd.read_parquet(resumed / "results.parquet")),
         comparable(pd.read_parquet(whole / "results.parquet")),

@@ -24,7 +24,7 @@ def main(cfg: DictConfig) -> str | None:
     if hydra_cfg.mode == RunMode.MULTIRUN:
         from uamdac.sweep import run_job
 
-        return run_job(cfg, outdir, Path(hydra_cfg.sweep.dir))
+        return run_job(cfg, outdir, Path(hydra_cfg.sweep.dir), list(hydra_cfg.overrides.task))
     from uamdac.app import execute
 
     code = execute(cfg, outdir)

@@ -62,21 +62,26 @@ class RunFailed(Exception):
 # --------------------------------------------------------------------------- one job
 
 
+ROOT = Path(__file__).resolve().parents[1]
+SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "conf/**/*.yaml", "sweeps/*.yaml")
+
+
 @functools.cache
-def code_digest() -> str:
-    """A digest of uamdac's own source, so a resumed sweep reruns every run after a code change
-    instead of keeping results the current code would not produce."""
+def source_digest() -> str:
+    """A digest of the code and config files that turn overrides into tables, so a resumed
+    sweep reruns every run after a change instead of keeping results the current source would
+    not produce."""
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).resolve().parent.rglob("*.py")):
-        digest.update(path.read_bytes())
-    return digest.hexdigest()
+    for path in sorted(p for pattern in SOURCES for p in ROOT.glob(pattern)):
+        digest.update(f"{path.relative_to(ROOT)}\n".encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def config_hash(cfg: DictConfig) -> str:
-    """A digest of a job's composed config (every value resolved, keys sorted) and of the code
-    (:func:`code_digest`) that turns it into tables."""
+    """A digest of a job's composed config (every value resolved, keys sorted) and of the
+    source (:func:`source_digest`) that turns it into tables."""
     text = OmegaConf.to_yaml(cfg, resolve=True, sort_keys=True)
-    return hashlib.sha256(f"{code_digest()}\n{text}".encode()).hexdigest()[:16]
+    return hashlib.sha256(f"{source_digest()}\n{text}".encode()).hexdigest()[:16]
 
 
 def read_record(outdir: Path) -> dict[str, Any] | None:
@@ -91,15 +96,19 @@ def write_record(outdir: Path, record: dict[str, Any]) -> None:
     os.replace(tmp, outdir / RECORD)
 
 
-def is_complete(outdir: Path, digest: str) -> bool:
-    """A finished run of the same config whose every output file is still there."""
+def is_complete(outdir: Path, digest: str | None = None, overrides: Sequence[str] = ()) -> bool:
+    """A finished run whose every output file is still there, of the same config: the same
+    composed-config hash ``digest``, or (checked by the sweep's parent, which has no composed
+    config) the same overrides on the same source, from which composition is deterministic."""
     record = read_record(outdir)
-    return (
-        record is not None
-        and record.get("status") == "ok"
-        and record.get("config_hash") == digest
-        and all((outdir / name).is_file() for name in record.get("files", []))
+    if record is None or record.get("status") != "ok":
+        return False
+    same = (
+        record.get("config_hash") == digest
+        if digest is not None
+        else record.get("overrides") == list(overrides) and record.get("source") == source_digest()
     )
+    return same and all((outdir / name).is_file() for name in record.get("files", []))
 
 
 def demand_key(config: Any, corridors: Sequence[Any]) -> dict[str, Any]:
@@ -138,7 +147,7 @@ def one_line(exc: BaseException) -> str:
     return text if isinstance(exc, UamdacError) else f"{type(exc).__name__}: {text}"
 
 
-def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path) -> str:
+def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path, overrides: Sequence[str]) -> str:
     """One multirun job: ``"skipped"`` when ``outdir`` already holds it, else ``"ok"``; raises
     :class:`RunFailed` (after recording it) when the run fails for any reason."""
     from uamdac.app import produce, typed_config
@@ -169,7 +178,8 @@ def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path) -> str:
         raise RunFailed(message) from None
     write_record(outdir, {"status": "ok", "config_hash": digest, "error": None,
                           "seconds": time.perf_counter() - started,
-                          "files": [p.name for p in written]})  # fmt: skip
+                          "files": [p.name for p in written], "overrides": list(overrides),
+                          "source": source_digest()})  # fmt: skip
     log.info("finished:\n%s", format_summary(tables.summary))
     return "ok"
 
@@ -187,6 +197,22 @@ def start(sweep_dir: Path, total: int) -> None:
 def clock(seconds: float) -> str:
     minutes, seconds = divmod(round(seconds), 60)
     return f"{minutes // 60}:{minutes % 60:02d}:{seconds:02d}"
+
+
+def skip_complete(sweep_dir: Path, jobs: Sequence[Sequence[str]], first: int) -> list[int]:
+    """The positions in ``jobs`` (job numbers ``first``, ``first + 1``, …) still to launch.
+
+    A job whose folder ``<sweep>/<number>`` already holds a complete run of the same overrides
+    on the same source is marked skipped without launching it: launching costs Hydra's
+    per-job set-up (~0.2 s) even for a run that then skips itself."""
+    todo = []
+    for position, overrides in enumerate(jobs):
+        num = first + position
+        if is_complete(sweep_dir / str(num), overrides=overrides):
+            (sweep_dir / PROGRESS / str(num)).write_text("skipped")
+        else:
+            todo.append(position)
+    return todo
 
 
 def finished(sweep_dir: Path) -> dict[int, str]:
@@ -227,12 +253,19 @@ def watch(sweep_dir: Path, total: int, every: float = 0.25) -> Iterator[None]:
 
     def report() -> None:
         ended = finished(sweep_dir)
-        for num in sorted(set(ended) - shown):
-            shown.add(num)
-            statuses = [ended[n] for n in shown]
-            print(f"[sweep] {len(shown)}/{total} finished, {statuses.count('failed')} failed, "
-                  f"{statuses.count('skipped')} skipped, {clock(time.time() - started)} "
-                  f"elapsed (run {num}: {ended[num]})", flush=True)  # fmt: skip
+        new = sorted(set(ended) - shown)
+        if not new:
+            return
+        shown.update(new)
+        statuses = [ended[n] for n in shown]
+        which = (
+            ", ".join(f"run {n}: {ended[n]}" for n in new)
+            if len(new) <= 3
+            else f"runs {new[0]}…{new[-1]}: {len(new)} ended"
+        )
+        print(f"[sweep] {len(shown)}/{total} finished, {statuses.count('failed')} failed, "
+              f"{statuses.count('skipped')} skipped, {clock(time.time() - started)} elapsed "
+              f"({which})", flush=True)  # fmt: skip
 
     def loop() -> None:
         while not stop.wait(every):
@@ -277,24 +310,32 @@ def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
     return out
 
 
-def gather(sweep_dir: Path, returns: Sequence[JobReturn], swept: Sequence[str]) -> pd.DataFrame:
-    """One table of every job: its metrics rows, or one ``status=failed`` row with the error."""
+def gather(
+    sweep_dir: Path, jobs: int, returns: Sequence[JobReturn], swept: Sequence[str]
+) -> pd.DataFrame:
+    """One table of jobs ``0 … jobs-1``: each run's metrics rows, or one ``status=failed`` row
+    with its error and config values. Jobs the parent skipped have no return: their folder
+    ``<sweep>/<number>`` holds their complete run."""
+    by_num = {int(ret.hydra_cfg.hydra.job.num): ret for ret in returns}
     frames = []
-    for ret in returns:
-        outdir = Path(ret.hydra_cfg.hydra.runtime.output_dir)
+    for num in range(jobs):
+        ret = by_num.get(num)
+        outdir = Path(ret.hydra_cfg.hydra.runtime.output_dir) if ret else sweep_dir / str(num)
         record = read_record(outdir) or {}
         run = {
-            "run": int(ret.hydra_cfg.hydra.job.num),
+            "run": num,
             "run_dir": os.path.relpath(outdir, sweep_dir),
-            "config_hash": record.get("config_hash") or config_hash(ret.cfg),
+            "config_hash": record.get("config_hash"),
             "run_seconds": record.get("seconds"),
         }
-        if ret.status == JobStatus.COMPLETED and record.get("status") == "ok":
+        if record.get("status") == "ok" and (ret is None or ret.status == JobStatus.COMPLETED):
             frames.append(pd.read_parquet(outdir / "metrics.parquet").assign(**run, error=None))
-        else:
-            error = record.get("error") or one_line(ret._return_value or RunFailed("no record"))
-            frames.append(pd.DataFrame([{**flatten(ret.cfg), **run, "status": "failed",
-                                         "error": error}]))  # fmt: skip
+            continue
+        cfg = ret.cfg if ret else OmegaConf.load(outdir / ".hydra" / "config.yaml")
+        error = record.get("error") or one_line(getattr(ret, "_return_value", None) or
+                                                RunFailed("the job left no record"))  # fmt: skip
+        run["config_hash"] = run["config_hash"] or config_hash(cfg)
+        frames.append(pd.DataFrame([{**flatten(cfg), **run, "status": "failed", "error": error}]))
     results = typed_concat(frames).sort_values("run", kind="stable").reset_index(drop=True)
     ordered = ["run", *[c for c in results.columns if c not in RUN_COLUMNS], *RUN_COLUMNS[1:]]
     results = results[ordered]
@@ -303,11 +344,15 @@ def gather(sweep_dir: Path, returns: Sequence[JobReturn], swept: Sequence[str]) 
 
 
 def finish(
-    sweep_dir: Path, returns: Sequence[JobReturn], swept: Sequence[str], figures: dict[str, Any]
+    sweep_dir: Path,
+    jobs: int,
+    returns: Sequence[JobReturn],
+    swept: Sequence[str],
+    figures: dict[str, Any],
 ) -> pd.DataFrame:
     """Write ``results.parquet`` and the sweep figures, print where they are, and raise
     :class:`SweepFailed` (after writing everything) when any run failed."""
-    results = gather(sweep_dir, returns, swept)
+    results = gather(sweep_dir, jobs, returns, swept)
     results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
     write_parquet(results, sweep_dir / RESULTS)
     runs = results.drop_duplicates("run").set_index("run")

@@ -233,14 +233,35 @@ class UamdacSweeper(BasicSweeper):
         OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
         sweep_module.start(sweep_dir, total)
 
-        returns = []
+        # The parent can find a job's folder only when it is named by the job number.
+        by_number = OmegaConf.to_container(self.config.hydra.sweep)["subdir"] == (
+            "${hydra.job.num}"
+        )
+        returns: list[Any] = []
         initial_job_idx = 0
         with sweep_module.watch(sweep_dir, total):
             while not self.is_done():
                 batch = self.get_job_batch()
                 self.validate_batch_is_legal(batch)
-                results = self.launcher.launch(batch, initial_job_idx=initial_job_idx)
+                todo = (
+                    sweep_module.skip_complete(sweep_dir, batch, initial_job_idx)
+                    if by_number
+                    else list(range(len(batch)))
+                )
+                for first, last in runs_of(todo):  # each job keeps its own number (folder)
+                    jobs = batch[first : last + 1]
+                    returns += self.launcher.launch(jobs, initial_job_idx=initial_job_idx + first)
                 initial_job_idx += len(batch)
-                returns.append(results)
-        sweep_module.finish(sweep_dir, [r for batch in returns for r in batch], swept, self.figures)
+        sweep_module.finish(sweep_dir, total, returns, swept, self.figures)
         return returns
+
+
+def runs_of(positions: list[int]) -> list[tuple[int, int]]:
+    """Maximal runs of consecutive positions as (first, last): [0, 1, 2, 5, 6] → (0, 2), (5, 6)."""
+    out: list[tuple[int, int]] = []
+    for p in positions:
+        if out and out[-1][1] == p - 1:
+            out[-1] = (out[-1][0], p)
+        else:
+            out.append((p, p))
+    return out
