@@ -286,7 +286,8 @@ def write_sweep_figures(
     """The sweep figures of a results table: the four-panel lines (``sweep_lines.png``) and,
     over two swept keys, one heatmap per metric (``heatmap_<metric>.png``).
 
-    Unset options come from the sweep's ``hydra.sweeper.figures`` (stored in the table), else
+    Unset options (``where`` included) come from the sweep's ``hydra.sweeper.figures``
+    (stored in the table), else
     from the swept keys in the order they were typed: x the first, y the second (or one line
     per policy when only one key was swept and several policies ran)."""
     spec = results.attrs.get("figures", {})
@@ -300,6 +301,7 @@ def write_sweep_figures(
     y = y or spec.get("y") or (rest[0] if rest else ("policy" if several else None))
     metrics = list(metrics or spec.get("metrics") or SENSITIVITY_METRICS)
     policy = policy or spec.get("policy")
+    where = where or spec.get("where")
     if policy is None and y != "policy":
         policy = "dynamic" if "dynamic" in set(finished["policy"]) else finished["policy"].iloc[0]
     frame = sweep_frame(results, x, y, metrics, policy, where)

@@ -30,7 +30,14 @@ PENDING = "the trip-level demand (issue 3), which has not landed"
 PASSENGERS_SERVED = "served_passengers"
 PERSON_HOURS_SAVED = "person_hours_saved"
 MEAN_TRIP_MINUTES = "mean_door_to_door_minutes"
-"""The trip-level columns of metrics.parquet the report reads once that demand exists."""
+PAPER_PASSENGERS = {
+    # column of the dynamic row of metrics.parquet -> (what, paper value); DESIGN Calibration
+    "captured_passengers": ("captured passengers / day", 14241),
+    "spilled_dispatch": ("spilled at dispatch", 5113),
+    "no_uam_mean_minutes": ("no-UAM mean trip minutes", 89.9),
+}
+"""The trip-level columns of metrics.parquet the report reads once that demand exists (their
+names are the report's side of the interface with issue 3; a missing one is reported as such)."""
 
 POLICIES = ("dynamic", "greedy", "fixed_asymmetric", "fixed_split")
 BASELINE_WASTE = (2334, 2757)
@@ -73,7 +80,7 @@ PAPER_COMPARISON = {
 PAPER_SOLVE_SECONDS = 0.043
 PAPER_PERSON_HOURS = {2: 2610, 4: 3910, 6: 4480, 8: 4530, 10: 4610}
 """Fig. 5: 2,610 at L=2, then +1,300, +570, +50, +80 person-hours per two lanes."""
-PAPER_TRIP_MINUTES = {"no UAM": 89.9, "L = 10": 70.5}
+PAPER_TRIP_MINUTES_L10 = 70.5
 PAPER_SENSITIVITY = [
     # (what, p_c, L, column, paper value), §Sensitivity Analysis
     ("served passengers", 0.1, 2, PASSENGERS_SERVED, 2076),
@@ -224,6 +231,15 @@ def comparison_section(run_dir: Path, figures: Path, trip: bool) -> list[str]:
             "apply to it.",
             "",
         ]
+    else:
+        dynamic = metrics.set_index("policy").loc["dynamic"]
+        passenger_rows = [
+            [what, number(dynamic[column]), number(paper), ratio(dynamic[column], paper)]
+            if column in metrics.columns
+            else [what, f"column {column} missing", number(paper), ""]
+            for column, (what, paper) in PAPER_PASSENGERS.items()
+        ]
+        lines += [*table(["quantity", "ours", "paper", "ratio"], passenger_rows), ""]
     lines += [
         *table(["policy", "metric", "ours", "paper", "ratio"], rows),
         "",
@@ -279,7 +295,7 @@ def lanes_section(sweep_dir: Path, figures: Path, trip: bool) -> list[str]:
         at10 = dynamic.set_index("corridor.lanes").loc[10, MEAN_TRIP_MINUTES]
         lines += [
             f"Mean door-to-door minutes at L = 10: {at10:.1f} (paper "
-            f"{PAPER_TRIP_MINUTES['L = 10']}, ratio {ratio(at10, 70.5)}).",
+            f"{PAPER_TRIP_MINUTES_L10}, ratio {ratio(at10, PAPER_TRIP_MINUTES_L10)}).",
             "",
         ]
     rows = [

@@ -1,9 +1,11 @@
 """Sweep-level work: one job of a multirun, its resume record, shared demand, progress, and the
 sweep's one ``results.parquet``.
 
-A multirun job (:func:`run_job`) hashes its composed config and skips itself when its folder
-already holds a complete run of the same config; otherwise it runs, writes its tables
-atomically, and records ``run.json`` (status, config hash, seconds, error). A job that raises
+Before launching, the sweep's parent marks as skipped every job whose folder already holds a
+complete run of the same overrides on the same source (:func:`skip_complete`). A launched job
+(:func:`run_job`) hashes its composed config and skips itself on a complete run of that hash;
+otherwise it runs, writes its tables atomically, and records ``run.json`` (status, config
+hash, overrides, source digest, seconds, error). A job that raises
 records ``status=failed`` with the error text and re-raises, so Hydra marks it failed while
 the other jobs go on. The sweeper then calls :func:`finish`, which gathers every job's
 ``metrics.parquet`` (and one row per failed run) into ``results.parquet``, draws the sweep

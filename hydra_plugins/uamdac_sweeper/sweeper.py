@@ -58,6 +58,8 @@ class FiguresConf:
     """Columns of results.parquet drawn; default: served, shortfall, mean_utilization, waste."""
     policy: str | None = None
     """The policy whose rows are drawn; default: dynamic when present."""
+    where: dict[str, str] = field(default_factory=dict)
+    """Keep only rows whose column equals the value (e.g. ``{mode: as_scheduled}``)."""
 
 
 @dataclass
@@ -222,9 +224,10 @@ class UamdacSweeper(BasicSweeper):
         swept = [
             o.key_or_group
             for o in overrides
-            if o.is_sweep_override() and not o.is_hydra_override() and len(list(
-                o.sweep_string_iterator())) > 1
-        ]  # fmt: skip
+            if o.is_sweep_override()
+            and not o.is_hydra_override()
+            and len(list(o.sweep_string_iterator())) > 1
+        ]
         self.overrides = self.split_arguments(overrides, self.max_batch_size)
         total = sum(len(batch) for batch in self.overrides)
 
