@@ -144,3 +144,10 @@ def test_the_declared_sweeps_are_the_papers():
         str(n) for n in range(2, 11)
     ]
     assert flush == {"corridor.tau": "0:4"}
+
+
+def test_a_resumed_batch_launches_runs_of_consecutive_job_numbers():
+    from hydra_plugins.uamdac_sweeper.sweeper import runs_of
+
+    assert runs_of([0, 1, 2, 5, 6, 9]) == [(0, 2), (5, 6), (9, 9)]
+    assert runs_of([]) == []
