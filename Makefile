@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-.PHONY: help install run test test-fast lint format bench clean
+.PHONY: help install run sweep paper test test-fast lint format bench clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
@@ -22,6 +22,12 @@ install: $(STAMP) ## create .venv and install uamdac with its dev tools
 run: $(STAMP) ## one run of the default day: four policies, tables and figures under outputs/
 	$(PY) -m uamdac $(ARGS)
 
+sweep: $(STAMP) ## the paper's sensitivity sweep (40 runs, 2 workers): results.parquet + figures
+	$(PY) -m uamdac -m sweep=sensitivity $(ARGS)
+
+paper: $(STAMP) ## comparison + lanes + sensitivity runs, then outputs/paper/REPORT.md (ours vs paper)
+	$(PY) -m uamdac.report $(ARGS)
+
 test: $(STAMP) ## the whole test suite (slow tests included, as in CI)
 	$(PY) -m pytest
 
@@ -29,12 +35,12 @@ test-fast: $(STAMP) ## the test suite without the tests marked slow
 	$(PY) -m pytest -m "not slow"
 
 lint: $(STAMP) ## ruff lint and format check
-	$(VENV)/bin/ruff check uamdac tests benchmarks scripts
-	$(VENV)/bin/ruff format --check uamdac tests benchmarks scripts
+	$(VENV)/bin/ruff check uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff format --check uamdac hydra_plugins tests benchmarks
 
 format: $(STAMP) ## apply ruff's formatting and safe fixes
-	$(VENV)/bin/ruff format uamdac tests benchmarks scripts
-	$(VENV)/bin/ruff check --fix uamdac tests benchmarks scripts
+	$(VENV)/bin/ruff format uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff check --fix uamdac hydra_plugins tests benchmarks
 
 bench: $(STAMP) ## benchmarks: medians and ratios measured in one run
 	$(PY) -m benchmarks $(ARGS)

@@ -710,8 +710,9 @@ class EvaluateConfig:
     """The mode the printed comparison and the run's figures show; the tables hold both.
     as_scheduled: each schedule as written (the paper's convention). flush_enforced: lanes a
     schedule reverses inside the flush window stay dark until the flush ends."""
-    figures: bool = True
-    """Write the run's PNG figures (capacity against demand, comparison bars)."""
+    figures: bool | None = None
+    """Write the run's PNG figures (capacity against demand, comparison bars); null: yes for a
+    single run, no in a multirun (the sweep figures are the point there)."""
 
     def validate(self, key: str = "evaluate") -> None:
         require(

@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import dataclasses
 import logging
-import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,9 +18,10 @@ import pandas as pd
 
 from uamdac.config import EVALUATION_MODES, AutoConfig, Config, DpConfig, HighsConfig
 from uamdac.corridors import setup
-from uamdac.demand import load_demand
+from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table
+from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
@@ -94,10 +94,14 @@ def config_columns(config: Config) -> dict[str, Any]:
     return flat
 
 
-def run(config: Config, backend: Backend | None = None) -> Tables:
-    """Score every configured policy on the same demand. Pure: writes nothing."""
+def run(
+    config: Config, backend: Backend | None = None, demand: AirspaceDemand | None = None
+) -> Tables:
+    """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
+    skips loading it (a sweep passes the demand it shares between runs)."""
     horizon, corridors = setup(config)
-    demand = load_demand(config, horizon, corridors)
+    if demand is None:
+        demand = load_demand(config, horizon, corridors)
     backend = backend or make_backend(config.solver)
     outcomes = [
         plan(name, demand.F, corridors, horizon, config, backend) for name in config.policy.names
@@ -163,13 +167,6 @@ def run(config: Config, backend: Backend | None = None) -> Tables:
         summary=summary.reset_index(drop=True),
         extra=extra,
     )
-
-
-def write_parquet(frame: pd.DataFrame, path: Path) -> None:
-    """Write atomically: a temporary file in the same folder, then a rename."""
-    tmp = path.with_name(f".{path.name}.tmp")
-    frame.to_parquet(tmp, index=False)
-    os.replace(tmp, path)
 
 
 def write_tables(tables: Tables, outdir: Path) -> list[Path]:

@@ -1,10 +1,18 @@
 """Figures. The only module that imports matplotlib/seaborn; every figure is drawn from the
-tidy tables alone, and saved atomically (temporary file, then rename)."""
+tidy tables alone, and saved atomically (temporary file, then rename).
+
+``python -m uamdac.plots <sweep folder>`` redraws a sweep's figures from its results.parquet
+(``--help`` for the metric, axis, policy and row options).
+"""
 
 from __future__ import annotations
 
+import argparse
 import os
+import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -15,7 +23,11 @@ import numpy as np
 import pandas as pd
 import seaborn as sns
 
-from uamdac.pipeline import Tables
+from uamdac.errors import UamdacError
+from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, metric_columns, sweep_frame
+
+if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
+    from uamdac.pipeline import Tables
 
 TITLES = {
     "dynamic": "Dynamic (MILP)",
@@ -137,6 +149,80 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
     return save(fig, path)
 
 
+def demand_per_direction(demand: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Airspace demand F per direction over the day (paper Fig. 3)."""
+    rows = demand[demand["corridor"] == corridor]
+    fig, ax = plt.subplots(figsize=(9, 3.6))
+    for colour, (direction, part) in zip(
+        sns.color_palette("deep"), rows.groupby("direction", sort=False), strict=False
+    ):
+        hours = clock_hours(part)
+        edges = np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
+        ax.stairs(part["aircraft"], edges, color=colour, lw=1.6, fill=False,
+                  label=f"{direction} ({int(part['aircraft'].sum()):,} aircraft)")  # fmt: skip
+    ax.set_ylabel("aircraft entering / slot")
+    _hour_axis(ax)
+    ax.grid(alpha=0.3)
+    ax.legend(frameon=False)
+    ax.set_title(f"Airspace demand per direction, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def lane_schedules(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Active lanes per direction over the day for each policy (paper Fig. 6)."""
+    rows = schedule[schedule["corridor"] == corridor]
+    policies = list(dict.fromkeys(rows["policy"]))
+    directions = list(dict.fromkeys(rows["direction"]))
+    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    ncols = 2 if len(policies) > 1 else 1
+    nrows = int(np.ceil(len(policies) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.0 * nrows), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    for ax, policy in zip(axes.flat, policies, strict=False):
+        for direction in directions:
+            part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
+            hours = clock_hours(part)
+            edges = np.append(hours, hours[-1] + (hours[1] - hours[0]))
+            ax.stairs(part["lanes"], edges, color=palette[direction], lw=1.8, label=direction)
+        ax.set_title(TITLES.get(policy, policy))
+        ax.set_ylabel("active lanes")
+        _hour_axis(ax)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(policies) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(directions), frameon=False,
+               bbox_to_anchor=(0.5, -0.03))  # fmt: skip
+    fig.suptitle(f"Lane schedule of each policy, corridor {corridor}")
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def travel_time_vs_lanes(rows: pd.DataFrame, path: Path) -> Path:
+    """Person-hours saved and mean door-to-door minutes against the lane count (paper Fig. 5),
+    from one policy's sweep rows, with the no-UAM day as L = 0 and a dashed reference."""
+    rows = rows.sort_values("corridor.lanes")
+    lanes = np.concatenate([[0], rows["corridor.lanes"].to_numpy()])
+    no_uam = float(rows["mean_door_to_door_minutes_no_uam"].iloc[0])
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.9))
+    saved = np.concatenate([[0.0], rows["person_hours_saved"].to_numpy(float)])
+    left.plot(lanes, saved, marker="o", color=sns.color_palette("deep")[0])
+    left.set_ylabel("person-hours saved / day")
+    minutes = np.concatenate([[no_uam], rows["mean_door_to_door_minutes"].to_numpy(float)])
+    right.plot(lanes, minutes, marker="o", color=sns.color_palette("deep")[1])
+    right.axhline(no_uam, color="black", ls="--", lw=1, label=f"no UAM ({no_uam:.1f} min)")
+    right.set_ylabel("mean door-to-door minutes")
+    right.legend(frameon=False)
+    for ax in (left, right):
+        ax.set_xticks(lanes)
+        ax.set_xlabel("lanes L (0 = no UAM)")
+        ax.grid(alpha=0.3)
+    fig.suptitle("Travel-time impact of the lane count (captured passengers, dynamic policy)")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
     """The per-run figures in the printed mode (``evaluate.mode``): airspace demand, capacity
     against demand per corridor, and the comparison bars."""
@@ -213,3 +299,201 @@ def forecast_degradation(
     fig.suptitle(f"Rolling horizon under forecast error{more} (mean over seeds, bar = range)")
     fig.tight_layout()
     return save(fig, path)
+
+
+# --------------------------------------------------------------------------- sweeps
+
+LABELS = {
+    "corridor.lanes": "lanes L",
+    "corridor.tau": "flush time τ (slots)",
+    "corridor.capacity": "aircraft per lane per slot K",
+    "demand.pc": "capture rate p_c",
+    "demand.seed": "demand seed",
+    "policy.c_u": "C_u",
+    "policy.c_s": "C_s",
+    "policy.c_w": "C_w",
+    "policy": "policy",
+    "served": "served aircraft",
+    "passengers_served": "served passengers",
+    "person_hours_saved": "person-hours saved",
+    "mean_door_to_door_minutes": "mean door-to-door (min)",
+    "forecast.sigma0": "forecast error σ0",
+    "policy.rolling.horizon_slots": "look-ahead H (slots)",
+    "shortfall": "shortfall (aircraft)",
+    "shortfall_rate": "shortfall rate (%)",
+    "waste": "wasted capacity (aircraft-slots)",
+    "mean_utilization": "mean utilization (%)",
+    "deactivations": "deactivations",
+    "activations": "activations",
+    "flush_violations": "flush violations",
+    "objective": "objective Z",
+}
+PERCENT = ("mean_utilization", "shortfall_rate")
+
+
+def label(key: str) -> str:
+    return LABELS.get(key, key)
+
+
+def _shown(frame: pd.DataFrame, metric: str) -> pd.Series:
+    """A metric as drawn: fractions in percent."""
+    return frame[metric] * 100 if metric in PERCENT else frame[metric]
+
+
+def _tick(value: object) -> str:
+    return f"{value:g}" if isinstance(value, float) else TITLES.get(str(value), str(value))
+
+
+def sweep_lines(
+    frame: pd.DataFrame, x: str, y: str | None, metrics: Sequence[str], title: str, path: Path
+) -> Path:
+    """One panel per metric against ``x``, one line per value of ``y`` (the paper's Fig. 8)."""
+    ncols = 2 if len(metrics) > 1 else 1
+    nrows = int(np.ceil(len(metrics) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False)
+    groups = list(frame.groupby(y, sort=True)) if y else [(None, frame)]
+    if y == "policy":
+        order = {name: n for n, name in enumerate(TITLES)}
+        groups.sort(key=lambda group: order.get(group[0], len(order)))
+    palette = sns.color_palette("viridis" if y != "policy" else "deep", len(groups))
+    xs = sorted(frame[x].unique())
+    for ax, metric in zip(axes.flat, metrics, strict=False):
+        for colour, (value, part) in zip(palette, groups, strict=True):
+            ax.plot(part[x], _shown(part, metric), marker="o", ms=4, lw=1.6, color=colour,
+                    label=_tick(value) if y else None)  # fmt: skip
+        ax.set_xticks(xs, [_tick(v) for v in xs])
+        ax.set_xlabel(label(x))
+        ax.set_title(label(metric), fontsize=10)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(metrics) :]:
+        ax.set_visible(False)
+    if y:
+        handles, labels = axes.flat[0].get_legend_handles_labels()
+        fig.legend(handles, labels, title=label(y), loc="center left", frameon=False,
+                   bbox_to_anchor=(1.0, 0.5))  # fmt: skip
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, path: Path) -> Path:
+    """``metric`` over the (x, y) grid, each cell annotated, y increasing upward."""
+    grid = frame.assign(value=_shown(frame, metric)).pivot(index=y, columns=x, values="value")
+    grid = grid.sort_index(ascending=False)
+    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * grid.shape[1], 1.2 + 0.45 * grid.shape[0]))
+    bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
+    whole = bool(np.allclose(grid.fillna(0), np.round(grid.fillna(0))))
+    sns.heatmap(grid, annot=True, fmt=".0f" if whole or metric in PERCENT else ".3g",
+                cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
+                cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
+    ax.set_xticklabels([_tick(v) for v in grid.columns])
+    ax.set_yticklabels([_tick(v) for v in grid.index], rotation=0)
+    ax.set_xlabel(label(x))
+    ax.set_ylabel(label(y))
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    return save(fig, path)
+
+
+def write_sweep_figures(
+    results: pd.DataFrame,
+    outdir: Path,
+    x: str | None = None,
+    y: str | None = None,
+    metrics: Sequence[str] | None = None,
+    policy: str | None = None,
+    where: dict[str, str] | None = None,
+) -> list[Path]:
+    """The sweep figures of a results table: the four-panel lines (``sweep_lines.png``) and,
+    over two swept keys, one heatmap per metric (``heatmap_<metric>.png``).
+
+    Unset options (``where`` included) come from the sweep's ``hydra.sweeper.figures``
+    (stored in the table), else
+    from the swept keys in the order they were typed: x the first, y the second (or one line
+    per policy when only one key was swept and several policies ran)."""
+    spec = results.attrs.get("figures", {})
+    swept = list(results.attrs.get("swept", []))
+    x = x or spec.get("x") or (swept[0] if swept else None)
+    if x is None:
+        raise UamdacError("no swept key to draw against: choose one with --x")
+    finished = results[results["status"] != "failed"]
+    several = finished["policy"].nunique() > 1
+    rest = [k for k in swept if k != x]
+    y = y or spec.get("y") or (rest[0] if rest else ("policy" if several else None))
+    metrics = metric_columns(results, metrics or spec.get("metrics") or SENSITIVITY_METRICS)
+    policy = policy or spec.get("policy")
+    where = where or spec.get("where")
+    if policy is None and y != "policy":
+        policy = "dynamic" if "dynamic" in set(finished["policy"]) else finished["policy"].iloc[0]
+    frame = sweep_frame(results, x, y, metrics, policy, where)
+    who = "Every policy" if y == "policy" else TITLES.get(policy, policy)
+    over = label(x) + (f" × {label(y)}" if y and y != "policy" else "")
+    points = finished.groupby([x, y] if y else [x])["run"].nunique().max()
+    mean = f", mean of {points} runs per point" if points > 1 else ""
+    filters = "".join(f", {k}={v}" for k, v in (where or {}).items())
+    written = [
+        sweep_lines(
+            frame,
+            x,
+            y,
+            metrics,
+            f"{who}, sweep over {over}{filters}{mean}",
+            outdir / "sweep_lines.png",
+        )
+    ]
+    if y and y != "policy" and frame[y].nunique() > 1:
+        for metric in metrics:
+            title = f"{who}: {label(metric)}{filters}{mean}"
+            path = outdir / f"heatmap_{metric}.png"
+            written.append(sweep_heatmap(frame, x, y, metric, title, path))
+    for name in spec.get("extra", []):
+        if name not in EXTRA_FIGURES:
+            raise UamdacError(
+                f"hydra.sweeper.figures.extra: unknown figure {name!r}; "
+                f"choose from {', '.join(EXTRA_FIGURES)}"
+            )
+        written.append(EXTRA_FIGURES[name](results, outdir / f"{name}.png"))
+    return written
+
+
+EXTRA_FIGURES = {"forecast_degradation": forecast_degradation}
+"""Figures a sweep file can ask for by name in ``hydra.sweeper.figures.extra``."""
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m uamdac.plots <sweep folder>``: redraw the sweep figures from results.parquet."""
+    parser = argparse.ArgumentParser(
+        prog="python -m uamdac.plots",
+        description="Redraw a sweep's figures from its results.parquet (no re-solve).",
+    )
+    parser.add_argument("folder", type=Path, help="a sweep folder (holding results.parquet)")
+    parser.add_argument("--metric", action="append", help="a column to draw (repeatable); "
+                        f"default: {', '.join(SENSITIVITY_METRICS)}")  # fmt: skip
+    parser.add_argument("--x", help="horizontal axis / heatmap columns (default: 1st swept key)")
+    parser.add_argument("--y", help="heatmap rows and one line per value (default: 2nd swept "
+                        "key); 'policy' draws one line per policy")  # fmt: skip
+    parser.add_argument("--policy", help="whose rows to draw (default: dynamic)")
+    parser.add_argument("--where", action="append", default=[], metavar="KEY=VALUE",
+                        help="keep rows whose column KEY equals VALUE (repeatable)")  # fmt: skip
+    parser.add_argument("--out", type=Path, help="where to write the PNGs (default: the folder)")
+    args = parser.parse_args(argv)
+    path = args.folder / RESULTS if args.folder.is_dir() else args.folder
+    try:
+        if not path.is_file():
+            raise UamdacError(f"{path}: no {RESULTS} here (is it a sweep folder?)")
+        where = dict(item.split("=", 1) for item in args.where if "=" in item)
+        if len(where) != len(args.where):
+            raise UamdacError(f"--where takes KEY=VALUE, got {args.where}")
+        outdir = args.out or path.parent
+        outdir.mkdir(parents=True, exist_ok=True)
+        written = write_sweep_figures(pd.read_parquet(path), outdir, args.x, args.y,
+                                      args.metric, args.policy, where)  # fmt: skip
+    except UamdacError as exc:
+        print(f"uamdac.plots: error: {exc}", file=sys.stderr)
+        return 2
+    print(f"figures: {outdir} ({', '.join(p.name for p in written)})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
