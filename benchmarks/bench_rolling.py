@@ -1,4 +1,5 @@
-"""A rolling-horizon day on the default corridor (T=120, R=1: 120 solves) through HiGHS."""
+"""A rolling-horizon day on the default corridor (T=120, R=1: 120 solves) through the exact DP
+(what ``solver=auto`` uses) and through HiGHS."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from uamdac.app import typed_config
 from uamdac.config import RollingConfig, register_configs
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
+from uamdac.dp import DpBackend
 from uamdac.forecast import build_forecast
 from uamdac.model import HighsBackend
 from uamdac.policies import weights_of
@@ -48,8 +50,14 @@ def run(repeats: int) -> list[Row]:
         f"rolling day (T={horizon.slots}, R={settings.replan_slots}, H={settings.horizon_slots})"
     )
     warm_seconds = median_seconds(warm, repeats)
+    dp_seconds = median_seconds(
+        lambda: rolling(forecast, corridors, horizon, DpBackend(), weights, settings), repeats
+    )
     long_repeats = max(1, repeats // 3)
     return [
+        Row(section, "DP (solver=auto)", dp_seconds),
+        Row(section, "DP, per solve", 1000 * dp_seconds / horizon.slots, "ms"),
+        Row(section, "ratio HiGHS (warm) / DP", warm_seconds / dp_seconds, "x"),
         Row(
             section,
             f"HiGHS, fresh backend ({shapes(settings.horizon_slots)} shapes built)",

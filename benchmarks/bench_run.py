@@ -1,7 +1,11 @@
-"""One default run end to end, and the dynamic policy's solve on the default corridor-day."""
+"""One default run end to end, in-process (demand, five policies, both evaluation modes,
+passengers), and the same through the command line with its tables and figures."""
 
 from __future__ import annotations
 
+import subprocess
+import sys
+import tempfile
 from pathlib import Path
 
 from hydra import compose, initialize_config_dir
@@ -10,42 +14,32 @@ from benchmarks import Row, median_seconds
 from uamdac import pipeline
 from uamdac.app import typed_config
 from uamdac.config import register_configs
-from uamdac.corridors import setup
-from uamdac.demand import load_demand
-from uamdac.model import HighsBackend
-from uamdac.policies import weights_of
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(repeats: int) -> list[Row]:
     register_configs()
-    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "conf")):
         config = typed_config(compose(config_name="config"))
-    horizon, corridors = setup(config)
-    F = load_demand(config, horizon, corridors).F
-    weights = weights_of(config)
-    (corridor,) = corridors
 
-    def fresh() -> None:
-        HighsBackend().solve(corridor, F[corridor.name], weights)
+    def command() -> None:
+        with tempfile.TemporaryDirectory() as out:
+            subprocess.run([sys.executable, "-m", "uamdac", f"hydra.run.dir={out}"], cwd=ROOT,
+                           check=True, capture_output=True)  # fmt: skip
 
-    reused = HighsBackend()
-
-    def warm() -> None:
-        reused.solve(corridor, F[corridor.name], weights)
-
-    whole = median_seconds(lambda: pipeline.run(config), repeats)
+    section = "default run"
+    cli_repeats = max(1, repeats // 2)
     return [
         Row(
-            "dynamic solve (T=120, L=6)",
-            "HiGHS via Pyomo, fresh build",
-            median_seconds(fresh, repeats),
+            section,
+            "in-process: 5 policies, 2 modes, passengers",
+            median_seconds(lambda: pipeline.run(config), repeats),
         ),
         Row(
-            "dynamic solve (T=120, L=6)",
-            "HiGHS via Pyomo, reused instance",
-            median_seconds(warm, repeats),
+            section,
+            "python -m uamdac (tables + figures)",
+            median_seconds(command, cli_repeats, warmup=0),
+            note=f"median of {cli_repeats}",
         ),
-        Row("default run (in-process)", "demand + 5 policies + evaluate (2 modes)", whole),
     ]

@@ -192,8 +192,4 @@ def run(repeats: int) -> list[Row]:
         *corridor_day(config, repeats),
         *corridor_scaling(config, repeats),
         *horizon_scaling(config, repeats),
-        Row(
-            "trip-level pipeline", "per 100k trips", "n/a", "s", "issue 3 (trip demand) not merged"
-        ),
-        Row("sweep", "40-point sweep ratio", "n/a", "x", "issue 4 (sweeps) not merged"),
     ]

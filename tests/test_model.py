@@ -149,3 +149,14 @@ def test_no_incumbent_within_the_time_limit_is_a_clear_error():
     F = rng.integers(0, 80, size=(2, 400))
     with pytest.raises(SolveError, match="time_limit_seconds"):
         HighsBackend(time_limit_seconds=1e-6).solve(c, F, W)
+
+
+def test_the_instance_cache_keeps_the_most_recently_used_shapes():
+    backend = HighsBackend()
+    backend.MAX_SHAPES = 3
+    c = corridor(lanes=2, capacity=2, tau=1)
+    for slots in (2, 3, 4, 2, 5):  # 2 is used again before 5 arrives, so 3 is dropped
+        backend.solve(c, np.ones((2, slots), dtype=np.int64), W)
+    assert list(backend._cache) == [(4, 1), (2, 1), (5, 1)]
+    again = backend.solve(c, demand([4, 0, 0], [0, 0, 4]), W)  # rebuilt after eviction
+    assert again.result.objective == pytest.approx(0.2, abs=1e-9)

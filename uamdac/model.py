@@ -237,10 +237,13 @@ class HighsBackend:
 
     Corridors share no constraint, so each is its own instance with E = {e}: the joint model
     gives the same optimum far slower. One instance per shape (T, tau, n_H) is kept and reused
-    with new mutable data, so later corridors and sweep points skip the model build.
+    with new mutable data, so later corridors and sweep points skip the model build. At most
+    ``MAX_SHAPES`` are kept, least recently used dropped first: a rolling day that plans the
+    rest of the day every slot meets 120 window lengths, ~2.5 MB of Pyomo model each.
     """
 
     name = "highs"
+    MAX_SHAPES = 32
 
     def __init__(
         self, time_limit_seconds: float = 60.0, mip_rel_gap: float = 0.0, threads: int = 1
@@ -266,10 +269,13 @@ class HighsBackend:
     ) -> tuple[pyo.ConcreteModel, Highs]:
         shape = (F.shape[1], corridor.tau)
         if shape not in self._cache:
+            if len(self._cache) >= self.MAX_SHAPES:
+                del self._cache[next(iter(self._cache))]
             instance = MODEL.create_instance(instance_data([corridor], {corridor.name: F}, weights))
             self._cache[shape] = (instance, persistent_highs())
             return self._cache[shape]
-        instance, opt = self._cache[shape]
+        instance, opt = self._cache.pop(shape)  # re-inserted last: the most recently used
+        self._cache[shape] = (instance, opt)
         self._load(instance, corridor, F, weights)
         return instance, opt
 
