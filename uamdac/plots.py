@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -65,43 +65,70 @@ def _hour_axis(ax: plt.Axes) -> None:
     ax.set_xlabel("time of day (h)")
 
 
-def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
-    """Allocated capacity K·y (solid steps) against demand F (dashed) per policy (paper Fig. 6)."""
+def policy_panels(
+    schedule: pd.DataFrame,
+    corridor: str,
+    draw: Callable[[plt.Axes, pd.DataFrame, tuple, str], None],
+    ylabel: str,
+    title: str,
+    path: Path,
+    panel_height: float = 3.4,
+) -> Path:
+    """One panel per policy (two columns) of a corridor's schedule rows; ``draw(ax, rows of one
+    direction, its colour, the direction)`` fills a panel, the legend is shared."""
     rows = schedule[schedule["corridor"] == corridor]
     policies = list(dict.fromkeys(rows["policy"]))
     directions = list(dict.fromkeys(rows["direction"]))
     palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
     ncols = 2 if len(policies) > 1 else 1
     nrows = int(np.ceil(len(policies) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
-                             sharex=True, sharey=True)  # fmt: skip
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, panel_height * nrows),
+                             squeeze=False, sharex=True, sharey=True)  # fmt: skip
     for ax, policy in zip(axes.flat, policies, strict=False):
         for direction in directions:
             part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
-            edges = slot_edges(part)
-            colour = palette[direction]
-            ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
-            ax.stairs(
-                part["demand"], edges, color=colour, lw=1.0, ls="--", label=f"demand {direction}"
-            )
+            draw(ax, part, palette[direction], direction)
         ax.set_title(TITLES.get(policy, policy))
-        ax.set_ylabel("aircraft / slot")
+        ax.set_ylabel(ylabel)
         _hour_axis(ax)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(policies) :]:
         ax.set_visible(False)
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(
-        handles, labels, loc="lower center", ncol=4, frameon=False, bbox_to_anchor=(0.5, -0.04)
-    )
-    modes = ", ".join(dict.fromkeys(rows["mode"]))
-    fig.suptitle(f"Allocated capacity against demand, corridor {corridor} ({modes})")
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
+               bbox_to_anchor=(0.5, -0.04))  # fmt: skip
+    modes = ", ".join(dict.fromkeys(rows["mode"])) if "mode" in rows else ""
+    fig.suptitle(f"{title}, corridor {corridor}" + (f" ({modes})" if modes else ""))
     fig.tight_layout()
     return save(fig, path)
 
 
+def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Allocated capacity K·y (solid steps) against demand F (dashed) for each policy: the
+    paper's Fig. 4 (which shows the dynamic policy) for every policy scored."""
+
+    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str) -> None:
+        edges = slot_edges(part)
+        ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
+        ax.stairs(part["demand"], edges, color=colour, lw=1.0, ls="--",
+                  label=f"demand {direction}")  # fmt: skip
+
+    return policy_panels(schedule, corridor, draw, "aircraft / slot",
+                         "Allocated capacity against demand", path)  # fmt: skip
+
+
+def lane_schedules(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
+    """Active lanes per direction over the day for each policy (paper Fig. 6)."""
+
+    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str) -> None:
+        ax.stairs(part["lanes"], slot_edges(part), color=colour, lw=1.8, label=direction)
+
+    return policy_panels(schedule, corridor, draw, "active lanes", "Lane schedule of each policy",
+                         path, panel_height=3.0)  # fmt: skip
+
+
 def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Path) -> Path:
-    """Aircraft entering the corridor per slot and direction over the day (paper Fig. 4), with
+    """Aircraft entering the corridor per slot and direction over the day (paper Fig. 3), with
     K·L, what all lanes pointed one way can carry, as a dashed line."""
     rows = demand[demand["corridor"] == corridor]
     directions = list(dict.fromkeys(rows["direction"]))
@@ -145,56 +172,6 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
         ax.tick_params(axis="x", rotation=30, labelsize=8)
         ax.grid(axis="y", alpha=0.3)
     fig.suptitle(f"Policy comparison on the same demand ({', '.join(summary['mode'].unique())})")
-    fig.tight_layout()
-    return save(fig, path)
-
-
-def demand_per_direction(demand: pd.DataFrame, corridor: str, path: Path) -> Path:
-    """Airspace demand F per direction over the day (paper Fig. 3)."""
-    rows = demand[demand["corridor"] == corridor]
-    fig, ax = plt.subplots(figsize=(9, 3.6))
-    for colour, (direction, part) in zip(
-        sns.color_palette("deep"), rows.groupby("direction", sort=False), strict=False
-    ):
-        hours = clock_hours(part)
-        edges = np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
-        ax.stairs(part["aircraft"], edges, color=colour, lw=1.6, fill=False,
-                  label=f"{direction} ({int(part['aircraft'].sum()):,} aircraft)")  # fmt: skip
-    ax.set_ylabel("aircraft entering / slot")
-    _hour_axis(ax)
-    ax.grid(alpha=0.3)
-    ax.legend(frameon=False)
-    ax.set_title(f"Airspace demand per direction, corridor {corridor}")
-    fig.tight_layout()
-    return save(fig, path)
-
-
-def lane_schedules(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
-    """Active lanes per direction over the day for each policy (paper Fig. 6)."""
-    rows = schedule[schedule["corridor"] == corridor]
-    policies = list(dict.fromkeys(rows["policy"]))
-    directions = list(dict.fromkeys(rows["direction"]))
-    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
-    ncols = 2 if len(policies) > 1 else 1
-    nrows = int(np.ceil(len(policies) / ncols))
-    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.0 * nrows), squeeze=False,
-                             sharex=True, sharey=True)  # fmt: skip
-    for ax, policy in zip(axes.flat, policies, strict=False):
-        for direction in directions:
-            part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
-            hours = clock_hours(part)
-            edges = np.append(hours, hours[-1] + (hours[1] - hours[0]))
-            ax.stairs(part["lanes"], edges, color=palette[direction], lw=1.8, label=direction)
-        ax.set_title(TITLES.get(policy, policy))
-        ax.set_ylabel("active lanes")
-        _hour_axis(ax)
-        ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[len(policies) :]:
-        ax.set_visible(False)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=len(directions), frameon=False,
-               bbox_to_anchor=(0.5, -0.03))  # fmt: skip
-    fig.suptitle(f"Lane schedule of each policy, corridor {corridor}")
     fig.tight_layout()
     return save(fig, path)
 

@@ -155,7 +155,8 @@ def comparison_section(run_dir: Path, figures: Path) -> list[str]:
     schedule = paper_rows(run_dir / "schedule.parquet")
     demand = pd.read_parquet(run_dir / "demand.parquet")
     corridor = metrics["corridor"].iloc[0]
-    plots.demand_per_direction(demand, corridor, figures / "fig3_demand.png")
+    ceiling = int(metrics["lanes"].iloc[0] * metrics["capacity"].iloc[0])
+    plots.airspace_demand(demand, corridor, ceiling, figures / "fig3_demand.png")
     plots.capacity_vs_demand(
         schedule[schedule["policy"] == "dynamic"], corridor, figures / "fig4_dynamic_capacity.png"
     )
