@@ -219,3 +219,10 @@ def test_sweep_figures_draw_the_printed_evaluation_mode_unless_told():
     told = sweep_frame(both, "corridor.lanes", None, ["served"], "dynamic",
                        where={"mode": "flush_enforced"})  # fmt: skip
     assert told["served"].tolist() == [20.0, 42.0]
+
+
+def test_a_sweep_keeps_trip_tables_out_of_its_run_folders(four_runs):
+    sweep, _ = four_runs
+    for run in sorted(sweep.glob("[0-9]*")):
+        names = {p.name for p in run.glob("*.parquet")}
+        assert names == {"demand.parquet", "schedule.parquet", "metrics.parquet"}, run

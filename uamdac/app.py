@@ -54,11 +54,14 @@ def typed_config(cfg: DictConfig | Config) -> Config:
 
 
 def produce(
-    config: Config, outdir: Path, figures: bool, demand: AirspaceDemand | None = None
+    config: Config, outdir: Path, sweep: bool, demand: AirspaceDemand | None = None
 ) -> tuple[Tables, list[Path]]:
-    """Run ``config`` and write its tables (and figures) into ``outdir``."""
+    """Run ``config`` and write its tables (and figures) into ``outdir``. Figures and the
+    trip-level tables default to on for a single run and off in a ``sweep``."""
+    figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
+    trips = config.evaluate.trip_tables if config.evaluate.trip_tables is not None else not sweep
     tables = run(config, demand=demand)
-    written = write_tables(tables, outdir)
+    written = write_tables(tables, outdir, trip_tables=trips)
     if figures:
         from uamdac import plots
 
@@ -70,7 +73,7 @@ def execute(cfg: DictConfig | Config, outdir: Path) -> int:
     """Run one job into ``outdir``; return the process exit code."""
     try:
         config = typed_config(cfg)
-        tables, written = produce(config, outdir, figures=config.evaluate.figures is not False)
+        tables, written = produce(config, outdir, sweep=False)
     except UamdacError as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -713,6 +713,10 @@ class EvaluateConfig:
     figures: bool | None = None
     """Write the run's PNG figures (capacity against demand, comparison bars); null: yes for a
     single run, no in a multirun (the sweep figures are the point there)."""
+    trip_tables: bool | None = None
+    """Write trips, flights and passengers.parquet (trip-level demand); null: yes for a single
+    run, no in a multirun, where they would repeat ~6 MB of the same trips in every run folder
+    (metrics.parquet, and so results.parquet, still carries every passenger total)."""
 
     def validate(self, key: str = "evaluate") -> None:
         require(

@@ -169,11 +169,18 @@ def run(
     )
 
 
-def write_tables(tables: Tables, outdir: Path) -> list[Path]:
-    """Write every table of a run as ``<name>.parquet`` under ``outdir``."""
+TRIP_TABLES = ("trips", "flights", "passengers")
+"""The trip-level tables, written only when ``evaluate.trip_tables`` allows."""
+
+
+def write_tables(tables: Tables, outdir: Path, trip_tables: bool = True) -> list[Path]:
+    """Write every table of a run as ``<name>.parquet`` under ``outdir`` (without
+    :data:`TRIP_TABLES` unless ``trip_tables``)."""
     outdir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, frame in tables.files().items():
+        if name in TRIP_TABLES and not trip_tables:
+            continue
         path = outdir / f"{name}.parquet"
         write_parquet(frame, path)
         written.append(path)

@@ -170,9 +170,7 @@ def run_job(cfg: DictConfig, outdir: Path, sweep_dir: Path, overrides: Sequence[
         config = typed_config(cfg)
         horizon, corridors = setup(config)
         demand = memoised_demand(sweep_dir / CACHE)(config, horizon, corridors)
-        tables, written = produce(
-            config, outdir, figures=config.evaluate.figures is True, demand=demand
-        )
+        tables, written = produce(config, outdir, sweep=True, demand=demand)
     except Exception as exc:
         message = one_line(exc)
         log.error("run failed: %s", message, exc_info=not isinstance(exc, UamdacError))
