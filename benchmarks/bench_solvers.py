@@ -37,9 +37,11 @@ CONF = Path(__file__).resolve().parents[1] / "conf"
 
 
 def default_config() -> Config:
+    """The default corridor on the seeded commute profile (``demand=profile``): one seed per
+    timed corridor-day."""
     register_configs()
     with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
-        return typed_config(compose(config_name="config"))
+        return typed_config(compose(config_name="config", overrides=["demand=profile"]))
 
 
 def agree(objectives: list[float]) -> bool:
