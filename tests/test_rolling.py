@@ -121,6 +121,21 @@ def test_advance_carries_the_last_lanes_and_the_recent_deactivations():
     assert advance(corridor(tau=1), np.array([[1], [0]])).history == ()
 
 
+def test_advance_grows_a_short_history_up_to_tau_minus_one():
+    # From no history (the default day's), slot after slot: nothing may be dropped before the
+    # history holds tau - 1 = 3 entries.
+    state = corridor(lanes=6, tau=4, y0=(3, 0))
+    for lanes, expected in ((2, (1,)), (1, (1, 1)), (1, (1, 1, 0)), (0, (1, 0, 1))):
+        state = advance(state, np.array([[lanes], [0]]))
+        assert state.history == expected
+
+
+@pytest.mark.parametrize("tau", [4, 5])
+def test_rolling_keeps_the_flush_budget_on_the_default_day_with_a_long_flush(tau):
+    tables = run(typed_config(compose_cfg([f"corridor.tau={tau}", "policy.names=[rolling]"])))
+    assert (tables.metrics["flush_violations"] == 0).all()
+
+
 @pytest.mark.parametrize("seed", range(12))
 def test_rolling_never_breaks_the_flush_budget_under_wild_forecasts(seed):
     rng = np.random.default_rng(100 + seed)

@@ -41,7 +41,7 @@ def advance(state: Corridor, committed: np.ndarray) -> Corridor:
     return dataclasses.replace(
         state,
         y0=(int(committed[0, -1]), int(committed[1, -1])),
-        history=history[len(history) - keep :] if keep else (),
+        history=history[max(0, len(history) - keep) :] if keep else (),
     )
 
 
