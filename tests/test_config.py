@@ -112,6 +112,7 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["demand.sv_counties=[06013]"], r"^demand.sv_counties: \['06013'\] is also in cc_"),
         (["demand.commuters=-1"], r"^demand.commuters: must be >= 0"),
         (["demand.detour_factor=0.5"], r"^demand.detour_factor: must be >= 1"),
+        (["demand.drive_fixed_minutes=-2"], r"^demand.drive_fixed_minutes: must be >= 0"),
         (["demand=replica"], r"^demand.path: .*missing mandatory value"),
         (["demand=replica", "demand.path=t.csv", "demand.pc=0"], r"^demand.pc: must be in"),
     ],

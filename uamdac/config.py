@@ -204,9 +204,10 @@ class SyntheticDemandConfig(TripDemandConfig):
     Silicon Valley, with the columns of a Replica trip table (the embedded default).
 
     Commuters make a morning trip to work and an afternoon return; reverse commuters do the
-    same the other way; other trips are spread thinly over the day. Drive times are free-flow
-    road time times a congestion factor that peaks with each direction's commute. The
-    defaults are calibrated to the paper's case study at p_c = 0.3, L = 6 (README).
+    same the other way; other trips are spread thinly over the day. Drive times are a fixed
+    part plus free-flow road time, times a congestion factor that peaks with each direction's
+    commute and a trip-to-trip spread. The defaults are calibrated to the paper's case study
+    at p_c = 0.3, L = 6 (README).
     """
 
     source: ClassVar[str] = "synthetic"
@@ -222,7 +223,11 @@ class SyntheticDemandConfig(TripDemandConfig):
     detour_factor: float = 1.3
     """Road kilometres per great-circle kilometre."""
     free_flow_kmh: float = 98.0
-    """Door-to-door driving speed over road kilometres with no congestion."""
+    """Driving speed over road kilometres with no congestion (the distance-proportional part
+    of a drive)."""
+    drive_fixed_minutes: float = 0.0
+    """Minutes of every drive that do not grow with distance (local streets to and from the
+    freeway at both ends, parking), before congestion and spread."""
     am_delay: float = 0.12
     """Extra drive time, as a fraction of free-flow time, at the peak of the SV-bound
     morning commute."""
@@ -251,7 +256,7 @@ class SyntheticDemandConfig(TripDemandConfig):
         require(
             self.free_flow_kmh > 0, f"{key}.free_flow_kmh", f"must be > 0, got {self.free_flow_kmh}"
         )
-        for name in ("am_delay", "pm_delay", "drive_spread"):
+        for name in ("drive_fixed_minutes", "am_delay", "pm_delay", "drive_spread"):
             value = getattr(self, name)
             require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
 

@@ -11,11 +11,16 @@ Its structure, where the paper gives none (it used a real Replica day):
   05:00-23:30). The calibration (README) needs this background of non-commute trips: under
   the dispatch rule only thin queues spill, and they are what spill the paper's third of
   its captured passengers;
-* drive time = road km (great circle x ``detour_factor``) / ``free_flow_kmh``, times a
-  congestion factor 1 + delay x bump(t), the bump a Gaussian in the departure time centred
-  on the direction's commute peak (07:30 SV-bound, 17:00 CC-bound), plus 30 % of the other
-  direction's peak as counter-flow congestion, times a log-normal trip-to-trip spread (the
-  detours, stops and incidents a trip-level Replica duration carries).
+* drive time = (``drive_fixed_minutes`` + road km / ``free_flow_kmh``), road km = great
+  circle x ``detour_factor``, times a congestion factor 1 + delay x bump(t), the bump a
+  Gaussian in the departure time centred on the direction's commute peak (07:30 SV-bound,
+  17:00 CC-bound), plus 30 % of the other direction's peak as counter-flow congestion, times
+  a log-normal trip-to-trip spread (the detours, stops and incidents a trip-level Replica
+  duration carries). The fixed part is the local driving at both ends (to and from the
+  freeway, parking) that does not grow with distance. Without it every minute of a drive
+  scales with distance, so the advantage over UAM (whose overhead is fixed) grows steeply with
+  the vertiport pair's distance: capture then piles onto the farthest pairs, their queues
+  fill aircraft and little spills (README, Calibration).
 """
 
 from __future__ import annotations
@@ -119,9 +124,7 @@ def generate_trips(demand: SyntheticDemandConfig) -> pd.DataFrame:
     road_km = haversine_km(lat[o], lng[o], lat[d], lng[d]) * demand.detour_factor
     sv_bound = zone["region"].to_numpy()[d] == "SV"
     drive = (
-        60.0
-        * road_km
-        / demand.free_flow_kmh
+        (demand.drive_fixed_minutes + 60.0 * road_km / demand.free_flow_kmh)
         * congestion(minute, sv_bound, demand)
         * rng.lognormal(0.0, demand.drive_spread, size=o.size)
     )
