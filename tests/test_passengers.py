@@ -11,14 +11,16 @@ import pytest
 from conftest import compose_cfg
 
 from uamdac.app import typed_config
+from uamdac.corridors import setup
+from uamdac.demand import load_demand
 from uamdac.passengers import rejected_flights
 from uamdac.pipeline import run
 
 PAPER = {"captured": 14241, "spilled": 5113, "aircraft": 2280, "am_peak": 39, "pm_peak": 50,
          "no_uam_minutes": 89.9}  # fmt: skip
 """The paper's case study at p_c = 0.3, L = 6 (DESIGN, Calibration)."""
-REACHED = {"captured": 13410, "spilled": 4362, "aircraft": 2605, "am_peak": 37, "pm_peak": 51,
-           "no_uam_minutes": 92.9}  # fmt: skip
+REACHED = {"captured": 12870, "spilled": 4225, "aircraft": 2500, "am_peak": 36, "pm_peak": 51,
+           "no_uam_minutes": 94.0}  # fmt: skip
 """What the synthetic default gives (README, Calibration); a drift beyond 5 % fails."""
 
 
@@ -46,10 +48,24 @@ def test_the_default_day_lands_near_the_paper_and_does_not_drift(tables):
         assert value == pytest.approx(PAPER[key], rel=0.2), key
         assert value == pytest.approx(REACHED[key], rel=0.05), key
     m = tables.summary.set_index("policy")
-    assert m.loc["dynamic", "shortfall"] == pytest.approx(327, rel=0.1)
-    assert m.loc["dynamic", "waste"] == pytest.approx(500, rel=0.15)
-    assert m.loc["dynamic", "person_hours_saved"] == pytest.approx(4728, rel=0.05)
-    assert m.loc["dynamic", "mean_door_to_door_minutes"] == pytest.approx(71.7, abs=1.5)
+    assert m.loc["dynamic", "shortfall"] == pytest.approx(287, rel=0.1)
+    assert m.loc["dynamic", "waste"] == pytest.approx(469, rel=0.15)
+    assert m.loc["dynamic", "person_hours_saved"] == pytest.approx(4951, rel=0.05)
+    assert m.loc["dynamic", "mean_door_to_door_minutes"] == pytest.approx(70.9, abs=1.5)
+
+
+def test_most_of_the_default_day_gains_from_uam_so_every_swept_pc_is_captured_in_full(tables):
+    """The capture rule never takes a trip with advantage <= 0, so the share that gains caps
+    the captured share. The default day keeps it above 85 % (README, Calibration): the
+    sensitivity sweep's p_c = 0.8 still captures round(0.8 N), and its p_c = 0.6 … 0.8
+    curves do not coincide."""
+    trips = tables.extra["trips"]
+    assert (trips["advantage_minutes"] > 0).mean() >= 0.85
+    config = typed_config(compose_cfg(["demand.pc=0.8"]))
+    horizon, corridors = setup(config)
+    counts = load_demand(config, horizon, corridors).itinerary.counts
+    assert counts["positive_advantage"] >= 0.85 * counts["addressable"]
+    assert counts["captured"] == int(np.floor(0.8 * counts["addressable"] + 0.5))
 
 
 def test_passenger_accounting_balances(tables):

@@ -213,28 +213,28 @@ class SyntheticDemandConfig(TripDemandConfig):
     source: ClassVar[str] = "synthetic"
     seed: int = 1
     """Seed of the day's trips (the vertiport and zone layout is fixed)."""
-    commuters: int = 9000
+    commuters: int = 6000
     """People living in CC and working in SV (two trips each)."""
-    reverse_commuters: int = 2500
+    reverse_commuters: int = 1200
     """People living in SV and working in CC (two trips each)."""
-    other_trips: int = 21700
+    other_trips: int = 28500
     """One-way non-commute trips between the regions (business, school, personal), either
     direction, through the day."""
     detour_factor: float = 1.3
     """Road kilometres per great-circle kilometre."""
-    free_flow_kmh: float = 98.0
+    free_flow_kmh: float = 115.0
     """Driving speed over road kilometres with no congestion (the distance-proportional part
     of a drive)."""
-    drive_fixed_minutes: float = 0.0
+    drive_fixed_minutes: float = 19.0
     """Minutes of every drive that do not grow with distance (local streets to and from the
     freeway at both ends, parking), before congestion and spread."""
-    am_delay: float = 0.12
+    am_delay: float = 0.19
     """Extra drive time, as a fraction of free-flow time, at the peak of the SV-bound
     morning commute."""
-    pm_delay: float = 0.37
+    pm_delay: float = 0.29
     """Extra drive time, as a fraction of free-flow time, at the peak of the CC-bound
     afternoon return."""
-    drive_spread: float = 0.36
+    drive_spread: float = 0.22
     """Standard deviation of the log-normal factor that spreads drive times from trip to
     trip."""
 
@@ -303,7 +303,7 @@ class DispatchConfig:
     """Descent and landing."""
     processing_minutes: float = 20.0
     """Check-in, security and boarding at the origin vertiport."""
-    access_kmh: float = 25.0
+    access_kmh: float = 30.0
     """First- and last-mile (ride-hail) speed in great-circle km per hour, road detour and
     pick-up included."""
     spill_counts_wait: bool = False
