@@ -122,6 +122,8 @@ def number(value: float, key: str = "") -> str:
         return f"{100 * value:.1f} %"
     if key == "seconds":
         return f"{value:.3f} s"
+    if "minutes" in key:
+        return f"{value:.1f}"
     return f"{value:,.0f}" if float(value).is_integer() or abs(value) >= 100 else f"{value:.3g}"
 
 
@@ -216,7 +218,12 @@ def comparison_section(run_dir: Path, figures: Path) -> list[str]:
     ]
     dynamic = by_policy.loc["dynamic"]
     passenger_rows = [
-        [what, number(dynamic[column]), number(paper), ratio(dynamic[column], paper)]
+        [
+            what,
+            number(dynamic[column], column),
+            number(paper, column),
+            ratio(dynamic[column], paper),
+        ]
         if column in metrics.columns and pd.notna(dynamic[column])
         else [what, f"column {column} missing", number(paper), ""]
         for column, (what, paper) in PAPER_PASSENGERS.items()
