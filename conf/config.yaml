@@ -19,8 +19,6 @@ defaults:
   - override hydra/launcher: two_cores
 
 hydra:
-  searchpath:
-    - uamdac-sweeps://sweeps
   run:
     dir: outputs/runs/${now:%Y-%m-%d}/${now:%H-%M-%S}
   sweep:

@@ -94,6 +94,8 @@ def test_help_lists_groups_and_examples():
     for text in ("demand: profile, replica, series, synthetic", "dispatch: default", "corridor:",
                  "policy:", "solver: auto,", "forecast:", "Examples"):  # fmt: skip
         assert text in proc.stdout
+    sweeps = ", ".join(sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml")))
+    assert f"sweep: {sweeps}\n" in proc.stdout
 
 
 def test_cfg_job_prints_the_resolved_config():

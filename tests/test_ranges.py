@@ -7,12 +7,13 @@ from decimal import Decimal
 import pytest
 from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
+from hydra._internal.config_search_path_impl import ConfigSearchPathImpl
 from hydra.core.override_parser.overrides_parser import OverridesParser
 from hydra.errors import ConfigCompositionException, HydraException
 
 from hydra_plugins.uamdac_sweeper import ranges
 from hydra_plugins.uamdac_sweeper.sweeper import expand_argument
-from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource
+from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource, SweepsSearchPath
 
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml"))
 
@@ -116,6 +117,18 @@ def test_sweep_files_keep_unquoted_ranges_as_ranges(tmp_path):
     assert loaded.config.hydra.sweeper.params["corridor.lanes"] == "2:10"  # YAML 1.1 says 130
     assert loaded.config.corridor.tau == 3 and loaded.header["package"] == "_global_"
     assert source.list("sweep", None) == ["t"] and source.is_group("sweep")
+
+
+def test_the_sweep_group_joins_uamdacs_search_path_only(tmp_path):
+    """The plugin, not config.yaml, adds the group, so --help (which lists groups before the
+    primary config is read) shows it; another app's search path stays as it was."""
+    ours, other = ConfigSearchPathImpl(), ConfigSearchPathImpl()
+    ours.append("main", str(CONF))
+    other.append("main", str(tmp_path))
+    for search_path in (ours, other):
+        SweepsSearchPath().manipulate_search_path(search_path)
+    assert [e.path for e in ours.get_path()] == [str(CONF), "uamdac-sweeps://sweeps"]
+    assert [e.path for e in other.get_path()] == [str(tmp_path)]
 
 
 @pytest.mark.parametrize("name", SWEEPS)

@@ -1,9 +1,12 @@
 """A config source that shows the repository's ``sweeps/`` folder to Hydra as the group
 ``sweep``, so ``python -m uamdac -m sweep=NAME`` loads ``sweeps/NAME.yaml`` in place.
 
-The primary config puts ``uamdac-sweeps://sweeps`` on its search path; a relative path is taken
-from the repository root (the folder holding ``uamdac/`` and ``conf/``), so the sweeps are
-found from any working directory, as ``conf/`` is.
+:class:`SweepsSearchPath` puts ``uamdac-sweeps://sweeps`` on uamdac's search path (and on no
+other app's); a relative path is taken from the repository root (the folder holding ``uamdac/``
+and ``conf/``), so the sweeps are found from any working directory, as ``conf/`` is. It is a
+search-path plugin rather than ``hydra.searchpath`` in ``config.yaml`` because ``--help`` lists
+the config groups from a repository built before the primary config is read, so a search path
+declared there reaches composition but not the help.
 
 YAML 1.1 reads ``2:10`` as the base-60 integer 130, which would silently turn a lane range in
 a sweep file into one run with 130 lanes; this source reads its files with that rule removed,
@@ -12,16 +15,20 @@ so an unquoted ``corridor.lanes: 2:10`` stays the range the user wrote.
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from pathlib import Path
 
 import yaml
+from hydra.core.config_search_path import ConfigSearchPath
 from hydra.core.object_type import ObjectType
 from hydra.plugins.config_source import ConfigLoadError, ConfigResult, ConfigSource
+from hydra.plugins.search_path_plugin import SearchPathPlugin
 from omegaconf import OmegaConf
 from omegaconf._utils import get_yaml_loader
 
 GROUP = "sweep"
+SCHEME = "uamdac-sweeps"
 
 _INT = re.compile(
     r"""^(?:[-+]?0b[0-1_]+|[-+]?0[0-7_]+|[-+]?(?:0|[1-9][0-9_]*)|[-+]?0x[0-9a-fA-F_]+)$""",
@@ -58,7 +65,7 @@ class SweepsConfigSource(ConfigSource):
 
     @staticmethod
     def scheme() -> str:
-        return "uamdac-sweeps"
+        return SCHEME
 
     def _file(self, config_path: str) -> Path | None:
         group, _, name = config_path.partition("/")
@@ -98,3 +105,27 @@ class SweepsConfigSource(ConfigSource):
 
     def __repr__(self) -> str:
         return f"provider={self.provider}, path={self.scheme()}://{self.folder}"
+
+
+def _repository_root() -> Path | None:
+    """The folder holding the ``uamdac`` package, found without importing it."""
+    spec = importlib.util.find_spec("uamdac")
+    if spec is None or spec.origin is None:
+        return None
+    return Path(spec.origin).resolve().parents[1]
+
+
+class SweepsSearchPath(SearchPathPlugin):
+    """Adds the ``sweep`` group to the search path of uamdac's app (its ``conf/`` is the main
+    config source); other Hydra apps in the same environment are left alone."""
+
+    def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
+        root = _repository_root()
+        if root is None:
+            return
+        conf = root / "conf"
+        for element in search_path.get_path():
+            path = element.path.removeprefix("file://")
+            if element.provider == "main" and "://" not in path and Path(path).resolve() == conf:
+                search_path.append(provider="uamdac", path=f"{SCHEME}://sweeps")
+                return
