@@ -100,13 +100,14 @@ def corridor_scaling(config: Config, repeats: int) -> list[Row]:
     backend = make_backend(solver)
     rows = []
     section = "corridors, solver=auto"
+    workers = solver.worker_count()
     for n in (1, 10, 100, 1000):
         corridors = corridors_of(n)
         F = profile.generate(config.demand, horizon, corridors).F
-        where = use_workers(backend, corridors, F, solver.workers, solver.parallel_min_seconds)
+        where = use_workers(backend, corridors, F, workers, solver.parallel_min_seconds)
         seconds = median_seconds(
             lambda c=corridors, F=F: solve_corridors(
-                backend, c, F, weights, solver.workers, solver.parallel_min_seconds
+                backend, c, F, weights, workers, solver.parallel_min_seconds
             ),
             repeats,
         )

@@ -61,7 +61,7 @@ def test_solver_dp_refuses_a_corridor_above_the_bound():
     ("overrides", "message"),
     [
         (["solver=dp", "solver.max_transitions=0"], r"^solver.max_transitions: must be an integer"),
-        (["solver.workers=0"], r"^solver.workers: must be >= 1, got 0$"),
+        (["solver.workers=0"], r"^solver.workers: must be >= 1 or null, got 0$"),
         (["solver.parallel_min_seconds=-1"], r"^solver.parallel_min_seconds: must be >= 0"),
         (["solver=highs", "solver.threads=0"], r"^solver.threads: must be >= 1"),
     ],

@@ -226,3 +226,14 @@ def test_a_sweep_keeps_trip_tables_out_of_its_run_folders(four_runs):
     for run in sorted(sweep.glob("[0-9]*")):
         names = {p.name for p in run.glob("*.parquet")}
         assert names == {"demand.parquet", "schedule.parquet", "metrics.parquet"}, run
+
+
+def test_a_sweep_job_solves_its_corridors_in_process_unless_told(four_runs, tmp_path):
+    """Two jobs already share the two cores, so a null ``solver.workers`` is 1 in a sweep and
+    2 in a single run; the count used is what metrics and results record."""
+    sweep, _ = four_runs
+    assert (pd.read_parquet(sweep / "results.parquet")["solver.workers"] == 1).all()
+    single = tmp_path / "single"
+    proc = uamdac("policy.names=[dynamic]", "evaluate.figures=false", f"hydra.run.dir={single}")
+    assert proc.returncode == 0, proc.stderr
+    assert (pd.read_parquet(single / "metrics.parquet")["solver.workers"] == 2).all()

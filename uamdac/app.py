@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import logging
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 from omegaconf import DictConfig
@@ -57,9 +58,13 @@ def produce(
     config: Config, outdir: Path, sweep: bool, demand: AirspaceDemand | None = None
 ) -> tuple[Tables, list[Path]]:
     """Run ``config`` and write its tables (and figures) into ``outdir``. Figures and the
-    trip-level tables default to on for a single run and off in a ``sweep``."""
+    trip-level tables default to on for a single run and off in a ``sweep``, and a null
+    ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
     trips = config.evaluate.trip_tables if config.evaluate.trip_tables is not None else not sweep
+    if config.solver.workers is None:  # recorded in metrics.parquet as the count used
+        solver = replace(config.solver, workers=config.solver.worker_count(sweep))
+        config = replace(config, solver=solver)
     tables = run(config, demand=demand)
     written = write_tables(tables, outdir, trip_tables=trips)
     if figures:

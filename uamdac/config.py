@@ -627,9 +627,11 @@ class ProfileForecastConfig:
 class ParallelSolveConfig:
     """What every solver option shares: how independent corridors are spread over workers."""
 
-    workers: int = 2
+    workers: int | None = None
     """Worker processes (joblib) that solve corridors in parallel, HiGHS on one thread each;
-    1 keeps every solve in the run's own process."""
+    1 keeps every solve in the run's own process. null: 2 in a single run, 1 in each job of a
+    sweep (its launcher already runs two jobs on the two cores, and a pool per job would put
+    four processes on them)."""
     parallel_min_seconds: float = 1.5
     """Workers start only when the corridors' estimated in-process solve time reaches this
     many seconds (an estimate from each corridor's size, so the choice is reproducible).
@@ -637,12 +639,22 @@ class ParallelSolveConfig:
     above about twice as much; a single corridor is always solved in-process."""
 
     def validate(self, key: str = "solver") -> None:
-        require(self.workers >= 1, f"{key}.workers", f"must be >= 1, got {self.workers}")
+        require(
+            self.workers is None or self.workers >= 1,
+            f"{key}.workers",
+            f"must be >= 1 or null, got {self.workers}",
+        )
         require(
             self.parallel_min_seconds >= 0,
             f"{key}.parallel_min_seconds",
             f"must be >= 0, got {self.parallel_min_seconds}",
         )
+
+    def worker_count(self, sweep: bool = False) -> int:
+        """``workers``, with null resolved for a single run or a job of a sweep."""
+        if self.workers is not None:
+            return self.workers
+        return 1 if sweep else 2
 
 
 @dataclass

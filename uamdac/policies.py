@@ -136,7 +136,7 @@ def plan(
             backend,
             weights_of(config),
             progress=log.info,
-            workers=config.solver.workers,
+            workers=config.solver.worker_count(),
             parallel_min_seconds=config.solver.parallel_min_seconds,
         )
     if name == "rolling":
