@@ -237,3 +237,13 @@ def test_a_sweep_job_solves_its_corridors_in_process_unless_told(four_runs, tmp_
     proc = uamdac("policy.names=[dynamic]", "evaluate.figures=false", f"hydra.run.dir={single}")
     assert proc.returncode == 0, proc.stderr
     assert (pd.read_parquet(single / "metrics.parquet")["solver.workers"] == 2).all()
+
+
+def test_sweep_lines_space_crowded_values_evenly_and_keep_proportional_ones():
+    from uamdac.plots import _x_positions
+
+    assert _x_positions([2, 4, 6, 8, 10]) == ({2: 2.0, 4: 4.0, 6: 6.0, 8: 8.0, 10: 10.0}, False)
+    assert _x_positions([0.0, 0.1, 0.2, 0.4, 0.8])[1] is False  # gaps >= 1/8 of the range
+    weights, even = _x_positions([0.0, 0.05, 0.1, 0.5, 1.0])  # labels 0, 0.05, 0.1 would touch
+    assert even and list(weights.values()) == [0.0, 1.0, 2.0, 3.0, 4.0]
+    assert _x_positions(["dp", "highs"]) == ({"dp": 0.0, "highs": 1.0}, True)

@@ -22,6 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import seaborn as sns
+from matplotlib.ticker import MaxNLocator
 
 from uamdac.errors import UamdacError
 from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, metric_columns, sweep_frame
@@ -321,10 +322,29 @@ def _tick(value: object) -> str:
     return f"{value:g}" if isinstance(value, float) else TITLES.get(str(value), str(value))
 
 
+CROWDED = 0.08
+"""Swept values closer than this share of their range are drawn evenly spaced instead."""
+
+
+def _x_positions(values: Sequence[object]) -> tuple[dict[object, float], bool]:
+    """Where each swept value sits on the x axis, and whether the spacing is even instead of
+    proportional: numbers sit at their value unless two are so close that their tick labels
+    would collide (``C_s`` = 0, 0.05, 0.1, 0.5, 1); anything else is evenly spaced."""
+    numeric = all(isinstance(v, int | float | np.number) and not isinstance(v, bool)
+                  for v in values)  # fmt: skip
+    if numeric:
+        at = np.asarray(values, dtype=float)
+        span = at[-1] - at[0] if len(at) > 1 else 0.0
+        if len(at) < 3 or np.diff(at).min() >= CROWDED * span:
+            return {v: float(v) for v in values}, False
+    return {v: float(n) for n, v in enumerate(values)}, True
+
+
 def sweep_lines(
     frame: pd.DataFrame, x: str, y: str | None, metrics: Sequence[str], title: str, path: Path
 ) -> Path:
-    """One panel per metric against ``x``, one line per value of ``y`` (the paper's Fig. 8)."""
+    """One panel per metric against ``x``, one line per value of ``y`` (the paper's Fig. 8).
+    A whole-number metric gets whole-number ticks."""
     ncols = 2 if len(metrics) > 1 else 1
     nrows = int(np.ceil(len(metrics) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False)
@@ -334,12 +354,17 @@ def sweep_lines(
         groups.sort(key=lambda group: order.get(group[0], len(order)))
     palette = sns.color_palette("viridis" if y != "policy" else "deep", len(groups))
     xs = sorted(frame[x].unique())
+    position, even = _x_positions(xs)
     for ax, metric in zip(axes.flat, metrics, strict=False):
         for colour, (value, part) in zip(palette, groups, strict=True):
-            ax.plot(part[x], _shown(part, metric), marker="o", ms=4, lw=1.6, color=colour,
-                    label=_tick(value) if y else None)  # fmt: skip
-        ax.set_xticks(xs, [_tick(v) for v in xs])
-        ax.set_xlabel(label(x))
+            part = part.sort_values(x)
+            ax.plot(part[x].map(position), _shown(part, metric), marker="o", ms=4, lw=1.6,
+                    color=colour, label=_tick(value) if y else None)  # fmt: skip
+        ax.set_xticks([position[v] for v in xs], [_tick(v) for v in xs])
+        ax.set_xlabel(label(x) + (" (evenly spaced)" if even else ""))
+        shown = _shown(frame, metric).dropna()
+        if len(shown) and np.allclose(shown, np.round(shown)):
+            ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_title(label(metric), fontsize=10)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(metrics) :]:
