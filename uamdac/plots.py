@@ -365,6 +365,8 @@ def sweep_lines(
         shown = _shown(frame, metric).dropna()
         if len(shown) and np.allclose(shown, np.round(shown)):
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+            if shown.min() == shown.max():  # a flat line (e.g. no flush violation anywhere)
+                ax.set_ylim(shown.min() - 1, shown.max() + 1)
         ax.set_title(label(metric), fontsize=10)
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[len(metrics) :]:
