@@ -69,18 +69,21 @@ def _hour_axis(ax: plt.Axes) -> None:
 def policy_panels(
     schedule: pd.DataFrame,
     corridor: str,
-    draw: Callable[[plt.Axes, pd.DataFrame, tuple, str], None],
+    draw: Callable[[plt.Axes, pd.DataFrame, tuple, str, float], None],
     ylabel: str,
     title: str,
     path: Path,
     panel_height: float = 3.4,
 ) -> Path:
     """One panel per policy (two columns) of a corridor's schedule rows; ``draw(ax, rows of one
-    direction, its colour, the direction)`` fills a panel, the legend is shared."""
+    direction, its colour, the direction, a line width)`` fills a panel, the legend is shared.
+    The first direction is drawn wider, under the second, so where both hold the same value
+    (fixed 50/50 all day) both colours still show."""
     rows = schedule[schedule["corridor"] == corridor]
     policies = list(dict.fromkeys(rows["policy"]))
     directions = list(dict.fromkeys(rows["direction"]))
     palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    widths = {d: 3.0 if n == 0 and len(directions) > 1 else 1.5 for n, d in enumerate(directions)}
     ncols = 2 if len(policies) > 1 else 1
     nrows = int(np.ceil(len(policies) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, panel_height * nrows),
@@ -88,7 +91,7 @@ def policy_panels(
     for ax, policy in zip(axes.flat, policies, strict=False):
         for direction in directions:
             part = rows[(rows["policy"] == policy) & (rows["direction"] == direction)]
-            draw(ax, part, palette[direction], direction)
+            draw(ax, part, palette[direction], direction, widths[direction])
         ax.set_title(TITLES.get(policy, policy))
         ax.set_ylabel(ylabel)
         _hour_axis(ax)
@@ -108,9 +111,9 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
     """Allocated capacity K·y (solid steps) against demand F (dashed) for each policy: the
     paper's Fig. 4 (which shows the dynamic policy) for every policy scored."""
 
-    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str) -> None:
+    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str, lw: float) -> None:
         edges = slot_edges(part)
-        ax.stairs(part["capacity"], edges, color=colour, lw=1.8, label=f"capacity {direction}")
+        ax.stairs(part["capacity"], edges, color=colour, lw=lw, label=f"capacity {direction}")
         ax.stairs(part["demand"], edges, color=colour, lw=1.0, ls="--",
                   label=f"demand {direction}")  # fmt: skip
 
@@ -121,8 +124,8 @@ def capacity_vs_demand(schedule: pd.DataFrame, corridor: str, path: Path) -> Pat
 def lane_schedules(schedule: pd.DataFrame, corridor: str, path: Path) -> Path:
     """Active lanes per direction over the day for each policy (paper Fig. 6)."""
 
-    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str) -> None:
-        ax.stairs(part["lanes"], slot_edges(part), color=colour, lw=1.8, label=direction)
+    def draw(ax: plt.Axes, part: pd.DataFrame, colour: tuple, direction: str, lw: float) -> None:
+        ax.stairs(part["lanes"], slot_edges(part), color=colour, lw=lw, label=direction)
 
     return policy_panels(schedule, corridor, draw, "active lanes", "Lane schedule of each policy",
                          path, panel_height=3.0)  # fmt: skip
