@@ -325,6 +325,13 @@ def _tick(value: object) -> str:
     return f"{value:g}" if isinstance(value, float) else TITLES.get(str(value), str(value))
 
 
+def _whole(values: pd.Series | pd.DataFrame) -> bool:
+    """Whether every (non-missing) value is a whole number: counts, not rates."""
+    values = np.asarray(values, dtype=float)
+    values = values[~np.isnan(values)]
+    return bool(values.size) and bool(np.allclose(values, np.round(values)))
+
+
 CROWDED = 0.08
 """Swept values closer than this share of their range are drawn evenly spaced instead."""
 
@@ -366,7 +373,7 @@ def sweep_lines(
         ax.set_xticks([position[v] for v in xs], [_tick(v) for v in xs])
         ax.set_xlabel(label(x) + (" (evenly spaced)" if even else ""))
         shown = _shown(frame, metric).dropna()
-        if len(shown) and np.allclose(shown, np.round(shown)):
+        if _whole(shown):
             ax.yaxis.set_major_locator(MaxNLocator(integer=True))
             if shown.min() == shown.max():  # a flat line (e.g. no flush violation anywhere)
                 ax.set_ylim(shown.min() - 1, shown.max() + 1)
@@ -389,8 +396,7 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     grid = grid.sort_index(ascending=False)
     fig, ax = plt.subplots(figsize=(1.0 + 0.9 * grid.shape[1], 1.2 + 0.45 * grid.shape[0]))
     bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
-    whole = bool(np.allclose(grid.fillna(0), np.round(grid.fillna(0))))
-    sns.heatmap(grid, annot=True, fmt=".0f" if whole or metric in PERCENT else ".3g",
+    sns.heatmap(grid, annot=True, fmt=".0f" if _whole(grid) or metric in PERCENT else ".3g",
                 cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
                 cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
     ax.set_xticklabels([_tick(v) for v in grid.columns])

@@ -225,7 +225,7 @@ def comparison_section(run_dir: Path, figures: Path) -> list[str]:
             ratio(dynamic[column], paper),
         ]
         if column in metrics.columns and pd.notna(dynamic[column])
-        else [what, f"column {column} missing", number(paper), ""]
+        else [what, f"column {column} missing", number(paper, column), ""]
         for column, (what, paper) in PAPER_PASSENGERS.items()
     ]
     enforced = everything[everything["mode"] == "flush_enforced"].set_index("policy")
