@@ -11,7 +11,7 @@ import highspy
 import numpy as np
 
 from uamdac.corridors import Corridor
-from uamdac.model import Weights
+from uamdac.results import Weights
 
 VARIABLES = ("y", "v", "a", "s", "w")
 

@@ -13,7 +13,7 @@ import itertools
 import numpy as np
 
 from uamdac.corridors import Corridor
-from uamdac.model import Weights
+from uamdac.results import Weights
 
 
 def all_schedules(lanes: int, slots: int) -> np.ndarray:

@@ -13,7 +13,8 @@ from uamdac.corridors import Corridor, Horizon
 from uamdac.dp import DpBackend, transition_table, transitions
 from uamdac.errors import ConfigError, SolveError
 from uamdac.evaluate import aggregate, slot_table
-from uamdac.model import HighsBackend, Weights
+from uamdac.model import HighsBackend
+from uamdac.results import Weights
 
 W = Weights()
 HIGHS = HighsBackend()  # one instance per shape, reused across the cases as in a sweep

@@ -9,7 +9,7 @@ from conftest import corridor, demand
 
 from uamdac.corridors import Horizon
 from uamdac.evaluate import aggregate, enforce_flush, flushing_lanes, slot_table, split_room
-from uamdac.model import Weights
+from uamdac.results import Weights
 
 
 def table(y, F, c):

@@ -10,7 +10,8 @@ from reference import brute_force
 from uamdac.corridors import Horizon
 from uamdac.errors import SolveError
 from uamdac.evaluate import aggregate, slot_table
-from uamdac.model import MODEL, HighsBackend, Weights
+from uamdac.model import MODEL, HighsBackend
+from uamdac.results import Weights
 
 W = Weights()
 

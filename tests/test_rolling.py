@@ -15,8 +15,9 @@ from uamdac.config import RollingConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.evaluate import aggregate, enforce_flush, slot_table
 from uamdac.forecast import Forecast
-from uamdac.model import CorridorSolution, HighsBackend, SolveResult, Weights
+from uamdac.model import HighsBackend
 from uamdac.pipeline import run
+from uamdac.results import CorridorSolution, SolveResult, Weights
 from uamdac.rolling import advance, roll_corridor
 
 W = Weights()

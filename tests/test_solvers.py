@@ -10,8 +10,9 @@ from uamdac.app import typed_config
 from uamdac.config import AutoConfig
 from uamdac.dp import DpBackend
 from uamdac.errors import ConfigError
-from uamdac.model import HighsBackend, Weights
+from uamdac.model import HighsBackend
 from uamdac.pipeline import make_backend, run
+from uamdac.results import Weights
 from uamdac.solvers import AutoBackend, solve_corridors
 
 W = Weights()

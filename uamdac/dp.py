@@ -33,7 +33,7 @@ import numpy as np
 from uamdac.config import DpConfig
 from uamdac.corridors import Corridor
 from uamdac.errors import ConfigError, SolveError
-from uamdac.model import CorridorSolution, SolveResult, Weights
+from uamdac.results import CorridorSolution, SolveResult, Weights
 
 
 def transitions(lanes: int, tau: int) -> int:

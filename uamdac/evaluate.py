@@ -18,7 +18,7 @@ import pandas as pd
 
 from uamdac.config import EVALUATION_MODES
 from uamdac.corridors import Corridor, Horizon
-from uamdac.model import Weights
+from uamdac.results import Weights
 
 SLOT_COLUMNS = (
     "mode", "policy", "corridor", "direction", "slot", "time", "lanes", "activated",

@@ -16,7 +16,6 @@ from __future__ import annotations
 import logging
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pyomo.environ as pyo
@@ -25,46 +24,12 @@ from pyomo.contrib.solver.solvers.highs import Highs
 
 from uamdac.corridors import Corridor
 from uamdac.errors import SolveError
+from uamdac.results import CorridorSolution, SolveResult, Weights
 
 log = logging.getLogger(__name__)
 
 DIRECTIONS = ("ij", "ji")
 """The model's direction labels: ij is a corridor's a→b direction (array row 0), ji its b→a."""
-
-
-@dataclass(frozen=True)
-class Weights:
-    """(C_u, C_s, C_w) of objective (1)."""
-
-    c_u: float = 1.0
-    c_s: float = 0.1
-    c_w: float = 0.01
-
-
-@dataclass(frozen=True)
-class SolveResult:
-    """What one solve reports, optimal or not (a non-optimal finish is data, not a crash)."""
-
-    solver: str
-    status: str
-    """optimal | feasible (an incumbent without proof, e.g. at the time limit)."""
-    termination: str
-    objective: float
-    bound: float
-    gap: float
-    """Relative gap |objective - bound| / |objective| (0 when both are 0)."""
-    build_seconds: float
-    solve_seconds: float
-
-
-@dataclass(frozen=True)
-class CorridorSolution:
-    """A corridor's optimal (or best found) schedule y with the solve that produced it."""
-
-    corridor: str
-    y: np.ndarray
-    """Active lanes, shape (2, T): row 0 a→b, row 1 b→a."""
-    result: SolveResult
 
 
 # --------------------------------------------------------------------------- model families

@@ -17,7 +17,7 @@ import numpy as np
 from uamdac.config import Config, FixedAsymmetricConfig, parse_clock
 from uamdac.corridors import Corridor, Horizon
 from uamdac.forecast import build_forecast
-from uamdac.model import SolveResult, Weights
+from uamdac.results import SolveResult, Weights
 from uamdac.rolling import rolling
 from uamdac.solvers import Backend, solve_corridors
 

@@ -24,7 +24,7 @@ from uamdac.config import RollingConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.evaluate import lane_events
 from uamdac.forecast import Forecast
-from uamdac.model import SolveResult, Weights
+from uamdac.results import SolveResult, Weights
 from uamdac.solvers import Backend
 
 PROGRESS_LINES = 4

@@ -9,24 +9,13 @@ start several HiGHS threads).
 
 from __future__ import annotations
 
-from typing import Protocol
-
 import numpy as np
 from joblib import Parallel, delayed
 
 from uamdac.corridors import Corridor
 from uamdac.dp import DpBackend
-from uamdac.model import CorridorSolution, HighsBackend, Weights
-
-
-class Backend(Protocol):
-    name: str
-
-    def solve(self, corridor: Corridor, F: np.ndarray, weights: Weights) -> CorridorSolution: ...
-
-    def for_worker(self) -> Backend: ...
-
-    def estimate_seconds(self, corridor: Corridor, slots: int) -> float: ...
+from uamdac.model import HighsBackend
+from uamdac.results import Backend, CorridorSolution, Weights
 
 
 class AutoBackend:

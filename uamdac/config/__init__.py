@@ -1,0 +1,158 @@
+"""Structured configs: one frozen-by-validation dataclass per Hydra config group, one module
+per group (``uamdac/config/<group>.py``).
+
+The dataclasses are the single source of every default (YAML under ``conf/`` only composes
+them or states deltas). Hydra type-checks overrides against them at start-up, so a typo or a
+wrong type fails before any work; :func:`load_config` then converts the composed config into
+these objects and :meth:`Config.validate` checks the ranges that a type cannot express, with
+a one-line message that starts with the offending key.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import MISSING, DictConfig, OmegaConf
+
+from uamdac.config.checks import parse_clock, require
+from uamdac.config.corridor import CorridorConfig, CorridorSpec
+from uamdac.config.demand import (
+    ASSIGN_RULES,
+    DirectionProfileConfig,
+    PeakConfig,
+    ProfileDemandConfig,
+    ReplicaDemandConfig,
+    SeriesDemandConfig,
+    SyntheticDemandConfig,
+    TripDemandConfig,
+)
+from uamdac.config.dispatch import DispatchConfig
+from uamdac.config.evaluate import EVALUATION_MODES, EvaluateConfig
+from uamdac.config.forecast import (
+    NoisyForecastConfig,
+    OracleForecastConfig,
+    ProfileForecastConfig,
+)
+from uamdac.config.horizon import HorizonConfig
+from uamdac.config.policy import (
+    POLICY_NAMES,
+    BlockConfig,
+    FixedAsymmetricConfig,
+    PolicyConfig,
+    RollingConfig,
+)
+from uamdac.config.solver import AutoConfig, DpConfig, HighsConfig, ParallelSolveConfig
+from uamdac.errors import ConfigError
+
+__all__ = [
+    "ASSIGN_RULES",
+    "EVALUATION_MODES",
+    "POLICY_NAMES",
+    "AutoConfig",
+    "BlockConfig",
+    "Config",
+    "CorridorConfig",
+    "CorridorSpec",
+    "DirectionProfileConfig",
+    "DispatchConfig",
+    "DpConfig",
+    "EvaluateConfig",
+    "FixedAsymmetricConfig",
+    "HighsConfig",
+    "HorizonConfig",
+    "NoisyForecastConfig",
+    "OracleForecastConfig",
+    "ParallelSolveConfig",
+    "PeakConfig",
+    "PolicyConfig",
+    "ProfileDemandConfig",
+    "ProfileForecastConfig",
+    "ReplicaDemandConfig",
+    "RollingConfig",
+    "SeriesDemandConfig",
+    "SyntheticDemandConfig",
+    "TripDemandConfig",
+    "load_config",
+    "parse_clock",
+    "register_configs",
+    "require",
+]
+
+
+@dataclass
+class Config:
+    """The composed configuration of one run."""
+
+    demand: Any = MISSING
+    dispatch: DispatchConfig = MISSING
+    corridor: CorridorConfig = MISSING
+    policy: PolicyConfig = MISSING
+    forecast: Any = MISSING
+    solver: Any = MISSING
+    evaluate: EvaluateConfig = MISSING
+    horizon: HorizonConfig = field(default_factory=HorizonConfig)
+
+    @property
+    def slots(self) -> int:
+        """T, the number of slots in the horizon."""
+        start = parse_clock(self.horizon.start, "horizon.start")
+        end = parse_clock(self.horizon.end, "horizon.end")
+        return (end - start) // self.horizon.slot_minutes
+
+    def validate(self) -> None:
+        """Check every range a type cannot express; raise :class:`ConfigError` on the first."""
+        self.horizon.validate()
+        self.demand.validate()
+        self.dispatch.validate()
+        self.corridor.validate(self.slots)
+        self.policy.validate()
+        if "fixed_asymmetric" in self.policy.names:
+            lanes = [
+                self.corridor.resolved(n, "lanes")[0] for n in range(len(self.corridor.corridors))
+            ]
+            self.policy.fixed_asymmetric.validate(
+                self.horizon, lanes, key="policy.fixed_asymmetric"
+            )
+        self.forecast.validate()
+        if isinstance(self.forecast, ProfileForecastConfig) and self.forecast.path is None:
+            require(
+                hasattr(self.demand, "seed"),
+                "forecast.path",
+                f"forecast=profile needs a second demand file here: demand="
+                f"{type(self.demand).source} has no seed to draw another day from",
+            )
+        self.solver.validate()
+        self.evaluate.validate()
+
+
+def load_config(cfg: DictConfig | Config) -> Config:
+    """Turn a composed Hydra config into validated :class:`Config` objects."""
+    config = cfg if isinstance(cfg, Config) else OmegaConf.to_object(cfg)
+    if not isinstance(config, Config):
+        raise ConfigError(
+            f"config: the primary config must build on 'uamdac_schema'; got {type(config).__name__}"
+        )
+    config.validate()
+    return config
+
+
+def register_configs() -> None:
+    """Store every schema and group option in Hydra's ConfigStore (idempotent)."""
+    cs = ConfigStore.instance()
+    cs.store(name="uamdac_schema", node=Config)
+    cs.store(group="demand", name="profile", node=ProfileDemandConfig)
+    cs.store(group="demand", name="series", node=SeriesDemandConfig)
+    cs.store(group="demand", name="synthetic", node=SyntheticDemandConfig)
+    cs.store(group="demand", name="replica", node=ReplicaDemandConfig)
+    cs.store(group="dispatch", name="default", node=DispatchConfig)
+    cs.store(group="corridor", name="cc_sv", node=CorridorConfig)
+    cs.store(group="policy", name="default", node=PolicyConfig)
+    cs.store(group="forecast", name="oracle", node=OracleForecastConfig)
+    cs.store(group="forecast", name="noisy", node=NoisyForecastConfig)
+    cs.store(group="forecast", name="profile", node=ProfileForecastConfig)
+    cs.store(group="solver", name="highs", node=HighsConfig)
+    cs.store(group="solver", name="dp", node=DpConfig)
+    cs.store(group="solver", name="auto", node=AutoConfig)
+    cs.store(group="evaluate", name="default", node=EvaluateConfig)

@@ -1,0 +1,221 @@
+"""``demand``: the demand sources (profile, series, synthetic, replica)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from omegaconf import MISSING
+
+from uamdac.config.checks import parse_clock, require
+
+
+@dataclass
+class PeakConfig:
+    """One Gaussian bump of a commute profile."""
+
+    time: str = "08:00"
+    """Clock time (HH:MM) of the peak's centre."""
+    height: float = 0.0
+    """Expected aircraft per slot above the base level at the centre."""
+    width_minutes: float = 60.0
+    """Standard deviation of the bump in minutes."""
+
+
+@dataclass
+class DirectionProfileConfig:
+    """Expected demand of one direction: a base level plus Gaussian peaks."""
+
+    base: float = 2.0
+    """Expected aircraft per slot away from any peak."""
+    peaks: list[PeakConfig] = field(default_factory=list)
+
+
+@dataclass
+class ProfileDemandConfig:
+    """``demand=profile``: a parametric commute day with Poisson noise (one draw per slot).
+
+    ``forward`` is each corridor's a→b direction (for the default CC-SV corridor: SV-bound),
+    ``reverse`` its b→a direction. The defaults mimic the paper's case study: an SV-bound
+    morning peak near 39 aircraft/slot around 08:00, a longer CC-bound afternoon peak near 50
+    around 17:00, light counter-flow.
+    """
+
+    source: ClassVar[str] = "profile"
+    seed: int = 1
+    """Seed of the Poisson draws; corridor k of the set draws from (seed, k)."""
+    forward: DirectionProfileConfig = field(
+        default_factory=lambda: DirectionProfileConfig(
+            base=0.6,
+            peaks=[
+                PeakConfig(time="07:50", height=33.0, width_minutes=80.0),
+                PeakConfig(time="17:20", height=6.0, width_minutes=100.0),
+            ],
+        )
+    )
+    reverse: DirectionProfileConfig = field(
+        default_factory=lambda: DirectionProfileConfig(
+            base=0.6,
+            peaks=[
+                PeakConfig(time="08:00", height=6.0, width_minutes=60.0),
+                PeakConfig(time="16:50", height=41.0, width_minutes=120.0),
+            ],
+        )
+    )
+
+    def validate(self, key: str = "demand") -> None:
+        for side in ("forward", "reverse"):
+            profile: DirectionProfileConfig = getattr(self, side)
+            require(profile.base >= 0, f"{key}.{side}.base", f"must be >= 0, got {profile.base}")
+            for n, peak in enumerate(profile.peaks):
+                where = f"{key}.{side}.peaks[{n}]"
+                parse_clock(peak.time, f"{where}.time")
+                require(peak.height >= 0, f"{where}.height", f"must be >= 0, got {peak.height}")
+                require(
+                    peak.width_minutes > 0,
+                    f"{where}.width_minutes",
+                    f"must be > 0, got {peak.width_minutes}",
+                )
+
+
+@dataclass
+class SeriesDemandConfig:
+    """``demand=series``: bring your own airspace demand F (CSV or parquet).
+
+    Columns: ``corridor`` (may be omitted when the corridor set has one corridor),
+    ``direction`` (``A->B`` or ``B-bound``), ``slot`` (0-based) or ``time`` (HH:MM, floored
+    to its slot), ``aircraft`` (a non-negative integer). Rows of the same slot are summed;
+    slots without a row have no demand.
+    """
+
+    source: ClassVar[str] = "series"
+    path: str = MISSING
+    """The demand file (.csv or .parquet), relative to the directory the command runs in."""
+
+    def validate(self, key: str = "demand") -> None:
+        require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
+
+
+ASSIGN_RULES = ("county", "radius")
+"""How trip ends are put in a region (``demand.assign``)."""
+
+
+@dataclass
+class TripDemandConfig:
+    """What the trip-level sources (``synthetic``, ``replica``) share: the market capture rate
+    and how trip ends are assigned to the two vertiport regions (CC, SV) of the network."""
+
+    pc: float = 0.3
+    """p_c: the fraction of addressable trips captured by UAM, taken as the top p_c by
+    travel-time advantage (never a trip with advantage <= 0)."""
+    assign: str = "county"
+    """How a trip end is put in a region: ``county`` (its block group's 5-digit state+county
+    FIPS prefix is in cc_counties or sv_counties) or ``radius`` (its nearest vertiport is
+    within radius_km). Either way it then uses the nearest vertiport of that region."""
+    cc_counties: list[str] = field(default_factory=lambda: ["06013"])
+    """County FIPS prefixes (state + county, 5 digits) of the Contra Costa region."""
+    sv_counties: list[str] = field(default_factory=lambda: ["06085"])
+    """County FIPS prefixes (state + county, 5 digits) of the Silicon Valley region."""
+    radius_km: float = 10.0
+    """With assign=radius: the great-circle distance within which a trip end belongs to the
+    region of its nearest vertiport."""
+
+    def validate(self, key: str = "demand") -> None:
+        require(0 < self.pc <= 1, f"{key}.pc", f"must be in (0, 1], got {self.pc}")
+        require(
+            self.assign in ASSIGN_RULES,
+            f"{key}.assign",
+            f"unknown rule {self.assign!r}; choose from {', '.join(ASSIGN_RULES)}",
+        )
+        for side in ("cc_counties", "sv_counties"):
+            prefixes = getattr(self, side)
+            require(len(prefixes) >= 1, f"{key}.{side}", "needs at least one county prefix")
+            for prefix in prefixes:
+                require(
+                    len(str(prefix)) == 5 and str(prefix).isdigit(),
+                    f"{key}.{side}",
+                    f"a county prefix is 5 digits (state + county FIPS), got {prefix!r}",
+                )
+        overlap = set(self.cc_counties) & set(self.sv_counties)
+        require(not overlap, f"{key}.sv_counties", f"{sorted(overlap)} is also in cc_counties")
+        require(self.radius_km > 0, f"{key}.radius_km", f"must be > 0, got {self.radius_km}")
+
+
+@dataclass
+class SyntheticDemandConfig(TripDemandConfig):
+    """``demand=synthetic``: a seeded weekday of disaggregate trips between Contra Costa and
+    Silicon Valley, with the columns of a Replica trip table (the embedded default).
+
+    Commuters make a morning trip to work and an afternoon return; reverse commuters do the
+    same the other way; other trips are spread thinly over the day. Drive times are a fixed
+    part plus free-flow road time, times a congestion factor that peaks with each direction's
+    commute and a trip-to-trip spread. The defaults are calibrated to the paper's case study
+    at p_c = 0.3, L = 6 (README).
+    """
+
+    source: ClassVar[str] = "synthetic"
+    seed: int = 1
+    """Seed of the day's trips (the vertiport and zone layout is fixed)."""
+    commuters: int = 6000
+    """People living in CC and working in SV (two trips each)."""
+    reverse_commuters: int = 1200
+    """People living in SV and working in CC (two trips each)."""
+    other_trips: int = 28500
+    """One-way non-commute trips between the regions (business, school, personal), either
+    direction, through the day."""
+    detour_factor: float = 1.3
+    """Road kilometres per great-circle kilometre."""
+    free_flow_kmh: float = 115.0
+    """Driving speed over road kilometres with no congestion (the distance-proportional part
+    of a drive)."""
+    drive_fixed_minutes: float = 19.0
+    """Minutes of every drive that do not grow with distance (local streets to and from the
+    freeway at both ends, parking), before congestion and spread."""
+    am_delay: float = 0.19
+    """Extra drive time, as a fraction of free-flow time, at the peak of the SV-bound
+    morning commute."""
+    pm_delay: float = 0.29
+    """Extra drive time, as a fraction of free-flow time, at the peak of the CC-bound
+    afternoon return."""
+    drive_spread: float = 0.22
+    """Standard deviation of the log-normal factor that spreads drive times from trip to
+    trip."""
+
+    def validate(self, key: str = "demand") -> None:
+        super().validate(key)
+        for name in ("commuters", "reverse_commuters", "other_trips"):
+            value = getattr(self, name)
+            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+        require(
+            self.commuters + self.reverse_commuters + self.other_trips > 0,
+            f"{key}.commuters",
+            "the day needs at least one trip",
+        )
+        require(
+            self.detour_factor >= 1,
+            f"{key}.detour_factor",
+            f"must be >= 1 (road distance is at least the great circle), got {self.detour_factor}",
+        )
+        require(
+            self.free_flow_kmh > 0, f"{key}.free_flow_kmh", f"must be > 0, got {self.free_flow_kmh}"
+        )
+        for name in ("drive_fixed_minutes", "am_delay", "pm_delay", "drive_spread"):
+            value = getattr(self, name)
+            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+
+
+@dataclass
+class ReplicaDemandConfig(TripDemandConfig):
+    """``demand=replica``: a Replica trip export (CSV or parquet), one row per trip.
+
+    Reads start_time, duration_minutes, origin_bgrp / destination_bgrp and their _lat / _lng
+    (or the Studio aliases, README); trips not between the two regions are dropped and counted.
+    """
+
+    source: ClassVar[str] = "replica"
+    path: str = MISSING
+    """The trip file (.csv or .parquet), relative to the directory the command runs in."""
+
+    def validate(self, key: str = "demand") -> None:
+        super().validate(key)
+        require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")

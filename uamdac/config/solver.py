@@ -1,0 +1,97 @@
+"""``solver``: the MILP backends (HiGHS, the exact DP, auto) and parallel solving."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+from uamdac.config.checks import require
+
+
+@dataclass
+class ParallelSolveConfig:
+    """What every solver option shares: how independent corridors are spread over workers."""
+
+    workers: int | None = None
+    """Worker processes (joblib) that solve corridors in parallel, HiGHS on one thread each;
+    1 keeps every solve in the run's own process. null: 2 in a single run, 1 in each job of a
+    sweep (its launcher already runs two jobs on the two cores, and a pool per job would put
+    four processes on them)."""
+    parallel_min_seconds: float = 1.5
+    """Workers start only when the corridors' estimated in-process solve time reaches this
+    many seconds (an estimate from each corridor's size, so the choice is reproducible).
+    Starting two workers was measured at 0.5-0.7 s, and halving the work pays for that only
+    above about twice as much; a single corridor is always solved in-process."""
+
+    def validate(self, key: str = "solver") -> None:
+        require(
+            self.workers is None or self.workers >= 1,
+            f"{key}.workers",
+            f"must be >= 1 or null, got {self.workers}",
+        )
+        require(
+            self.parallel_min_seconds >= 0,
+            f"{key}.parallel_min_seconds",
+            f"must be >= 0, got {self.parallel_min_seconds}",
+        )
+
+    def worker_count(self, sweep: bool = False) -> int:
+        """``workers``, with null resolved for a single run or a job of a sweep."""
+        if self.workers is not None:
+            return self.workers
+        return 1 if sweep else 2
+
+
+@dataclass
+class HighsConfig(ParallelSolveConfig):
+    """``solver=highs``: the MILP through Pyomo's HiGHS interface."""
+
+    name: ClassVar[str] = "highs"
+    time_limit_seconds: float = 60.0
+    """Wall-clock limit per corridor solve; at the limit the incumbent is kept, flagged."""
+    mip_rel_gap: float = 0.0
+    """Relative MIP gap at which HiGHS stops; 0 asks for a proven optimum."""
+    threads: int = 1
+    """HiGHS threads per solve in-process (parallel workers always use one each)."""
+
+    def validate(self, key: str = "solver") -> None:
+        super().validate(key)
+        require(
+            self.time_limit_seconds > 0,
+            f"{key}.time_limit_seconds",
+            f"must be > 0, got {self.time_limit_seconds}",
+        )
+        require(
+            0 <= self.mip_rel_gap < 1,
+            f"{key}.mip_rel_gap",
+            f"must be in [0, 1), got {self.mip_rel_gap}",
+        )
+        require(self.threads >= 1, f"{key}.threads", f"must be >= 1, got {self.threads}")
+
+
+@dataclass
+class DpConfig(ParallelSolveConfig):
+    """``solver=dp``: the exact dynamic program (``uamdac/dp.py``) for every corridor."""
+
+    name: ClassVar[str] = "dp"
+    max_transitions: int = 500_000
+    """Bound on the DP's states x decisions, C(L+tau+1, tau+1) * (L+1)(L+2)/2 for tau >= 1
+    (2,352 for L=6, tau=2; 528,528 for L=10, tau=5). Near it the DP takes about as long as
+    HiGHS on a corridor-day and its memory grows as T x states. Under ``dp`` a corridor above
+    it is an error; under ``auto`` it goes to HiGHS."""
+
+    def validate(self, key: str = "solver") -> None:
+        super().validate(key)
+        require(
+            self.max_transitions >= 1,
+            f"{key}.max_transitions",
+            f"must be an integer >= 1, got {self.max_transitions}",
+        )
+
+
+@dataclass
+class AutoConfig(HighsConfig, DpConfig):
+    """``solver=auto`` (the default): the DP for each corridor within ``max_transitions``,
+    HiGHS (with the ``highs`` settings) for the others."""
+
+    name: ClassVar[str] = "auto"
