@@ -1,5 +1,5 @@
 # uamdac primary config: the defaults list only composes the structured configs of
-# uamdac/config.py (where every default value and its meaning lives).
+# uamdac/config/ (where every default value and its meaning lives).
 defaults:
   - uamdac_schema
   - demand: synthetic
