@@ -16,8 +16,12 @@ from uamdac.errors import SweepFailed
 
 register_configs()
 
+CONF = Path(__file__).resolve().parents[1] / "conf"
+"""The primary config folder (an absolute path, so the ``uamdac`` console script, which Hydra
+sees as a module rather than a file, finds it too)."""
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+
+@hydra.main(version_base="1.3", config_path=str(CONF), config_name="config")
 def main(cfg: DictConfig) -> str | None:
     hydra_cfg = HydraConfig.get()
     outdir = Path(hydra_cfg.runtime.output_dir)
@@ -34,9 +38,15 @@ def main(cfg: DictConfig) -> str | None:
 
 
 def cli() -> None:
-    """Run :func:`main`, turning Hydra's multi-line composition errors (a typo, a wrong type,
-    an unknown option) into one line naming the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own
-    report with its stack trace."""
+    """The ``uamdac`` command: ``--version`` prints uamdac's version (Hydra's own would
+    otherwise answer it); everything else goes to :func:`main`, with Hydra's multi-line
+    composition errors (a typo, a wrong type, an unknown option) turned into one line naming
+    the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own report with its stack trace."""
+    if sys.argv[1:] == ["--version"] or sys.argv[1:] == ["-V"]:
+        from uamdac import __version__
+
+        print(f"uamdac {__version__}")
+        return
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         main()
         return
