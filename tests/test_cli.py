@@ -14,9 +14,9 @@ SCHEDULE_COLUMNS = set(
     "shortfall waste".split()
 )
 METRIC_COLUMNS = set(
-    "mode policy corridor lanes capacity tau shortfall shortfall_rate waste deactivations "
-    "mean_utilization served flush_violations objective solver status termination "
-    "solver_objective bound gap build_seconds solve_seconds".split()
+    "mode policy corridor corridor.lanes corridor.capacity corridor.tau shortfall shortfall_rate "
+    "waste deactivations mean_utilization served flush_violations objective solver status "
+    "termination solver_objective bound gap build_seconds solve_seconds".split()
 )
 
 PASSENGER_METRICS = set(
@@ -81,9 +81,9 @@ def test_overrides_reach_the_model(tmp_path):
     assert proc.returncode == 0, proc.stderr
     metrics = pd.read_parquet(out / "metrics.parquet")
     assert (
-        set(metrics["lanes"]) == {8}
-        and set(metrics["tau"]) == {3}
-        and set(metrics["capacity"]) == {5}
+        set(metrics["corridor.lanes"]) == {8}
+        and set(metrics["corridor.tau"]) == {3}
+        and set(metrics["corridor.capacity"]) == {5}
     )
     assert not list(out.glob("*.png"))
 

@@ -67,7 +67,7 @@ def test_tables_are_tidy_and_balanced(default_tables):
     for _, part in sched.groupby(["mode", "policy"]):
         assert part["demand"].sum() == demand_total
     metrics = default_tables.metrics
-    for column in ("lanes", "capacity", "tau", "corridor.lanes", "policy.c_u", "demand.seed",
+    for column in ("corridor.capacity", "corridor.tau", "corridor.lanes", "policy.c_u",
                    "solver", "status", "gap", "build_seconds", "solve_seconds"):  # fmt: skip
         assert column in metrics.columns
     policies = ["dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling"]
@@ -105,7 +105,8 @@ def test_a_corridor_set_solves_each_corridor():
     assert set(dyn.index) == {"CC-SV", "TV-SF"}
     assert (dyn["status"] == "optimal").all()
     np.testing.assert_allclose(dyn["objective"], dyn["solver_objective"], atol=1e-6)
-    assert dyn.loc["TV-SF", "lanes"] == 4 and dyn.loc["TV-SF", "tau"] == 1
+    assert dyn.loc["TV-SF", "corridor.lanes"] == 4 and dyn.loc["TV-SF", "corridor.tau"] == 1
+    assert "lanes" not in dyn.columns  # one column per value: no `lanes` beside corridor.lanes
 
 
 def test_enforcement_leaves_flush_feasible_schedules_and_corrects_the_flush_blind(default_tables):

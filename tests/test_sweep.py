@@ -34,6 +34,9 @@ def four_runs(tmp_path_factory):
 
 
 def test_a_four_run_multirun_gathers_one_typed_results_table(four_runs):
+    from uamdac import __version__ as uamdac_version
+    from uamdac import provenance
+
     sweep, proc = four_runs
     assert proc.returncode == 0, proc.stderr
     results = pd.read_parquet(sweep / "results.parquet")
@@ -42,7 +45,18 @@ def test_a_four_run_multirun_gathers_one_typed_results_table(four_runs):
     assert results["corridor.lanes"].dtype == "int64" and results["policy.c_s"].dtype == "float64"
     points = set(zip(results["corridor.lanes"], results["policy.c_s"], strict=True))
     assert points == {(2, 0.1), (2, 0.3), (4, 0.1), (4, 0.3)}  # 0.3 exactly, not 0.1 + 0.2
-    assert (results["lanes"] == results["corridor.lanes"]).all()  # the value reached the model
+    assert "lanes" not in results.columns  # one column per config value
+    for run_dir, lanes in results.groupby("run_dir")["corridor.lanes"].first().items():
+        schedule = pd.read_parquet(sweep / run_dir / "schedule.parquet")
+        in_use = schedule.groupby(["mode", "policy", "slot"])["lanes"].sum().max()
+        assert 0 < in_use <= lanes  # the value reached the model
+    assert results["policy"].dtype == "category" and results["run_dir"].dtype == "str"
+    info = provenance.read(sweep)
+    assert info == provenance.from_parquet(sweep / "results.parquet")
+    assert info["config_hash"] == provenance.sweep_hash(list(results.drop_duplicates("run")
+                                                             ["config_hash"]))  # fmt: skip
+    for run_dir in results["run_dir"].unique():
+        assert provenance.read(sweep / run_dir)["uamdac"] == uamdac_version
     assert set(results["policy"]) == {"dynamic", "greedy"}
     assert set(results["status"]) == {"optimal", "ok"} and results["error"].isna().all()
     for column in ("shortfall", "waste", "mean_utilization", "served", "config_hash", "run_dir"):

@@ -15,6 +15,7 @@ from pathlib import Path
 from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
+from uamdac import provenance
 from uamdac.config import Config, load_config
 from uamdac.demand import AirspaceDemand
 from uamdac.errors import ConfigError, UamdacError
@@ -62,15 +63,18 @@ def produce(
     ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
     trips = config.evaluate.trip_tables if config.evaluate.trip_tables is not None else not sweep
+    started, digest = provenance.now(), provenance.config_hash(config)
     if config.solver.workers is None:  # recorded in metrics.parquet as the count used
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
     tables = run(config, demand=demand)
-    written = write_tables(tables, outdir, trip_tables=trips)
+    info = provenance.record(digest, started)
+    written = write_tables(tables, outdir, trip_tables=trips, metadata=info)
     if figures:
         from uamdac import plots
 
         written += plots.write_run_figures(tables, outdir)
+    written.append(provenance.write(outdir, info))
     return tables, written
 
 

@@ -117,11 +117,6 @@ def run(
     weights = weights_of(config)
     metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
-    by_name = {c.name: c for c in corridors}
-    for column in ("lanes", "capacity", "tau"):
-        metrics.insert(
-            3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
-        )
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
     rows = [solves.get((p, e)) for p, e in zip(metrics["policy"], metrics["corridor"], strict=True)]
     metrics["solver"] = [r.solver if r else "none" for r in rows]
@@ -143,6 +138,11 @@ def run(
         metrics = metrics.merge(per_policy, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
+    by_name = {c.name: c for c in corridors}
+    for column in ("lanes", "capacity", "tau"):  # the row's corridor's own value
+        metrics[f"corridor.{column}"] = metrics["corridor"].map(
+            lambda n, c=column: getattr(by_name[n], c)
+        )
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
     metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
@@ -173,16 +173,22 @@ TRIP_TABLES = ("trips", "flights", "passengers")
 """The trip-level tables, written only when ``evaluate.trip_tables`` allows."""
 
 
-def write_tables(tables: Tables, outdir: Path, trip_tables: bool = True) -> list[Path]:
+def write_tables(
+    tables: Tables,
+    outdir: Path,
+    trip_tables: bool = True,
+    metadata: dict[str, Any] | None = None,
+) -> list[Path]:
     """Write every table of a run as ``<name>.parquet`` under ``outdir`` (without
-    :data:`TRIP_TABLES` unless ``trip_tables``)."""
+    :data:`TRIP_TABLES` unless ``trip_tables``), each with ``metadata`` (the run's provenance)
+    in its parquet metadata."""
     outdir.mkdir(parents=True, exist_ok=True)
     written = []
     for name, frame in tables.files().items():
         if name in TRIP_TABLES and not trip_tables:
             continue
         path = outdir / f"{name}.parquet"
-        write_parquet(frame, path)
+        write_parquet(frame, path, metadata)
         written.append(path)
     return written
 

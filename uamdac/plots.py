@@ -209,7 +209,11 @@ def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
     against demand per corridor, and the comparison bars."""
     schedule = tables.schedule[tables.schedule["mode"] == tables.summary["mode"].iloc[0]]
     corridors = list(dict.fromkeys(schedule["corridor"]))
-    ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
+    ceiling = (
+        tables.metrics.groupby("corridor")[["corridor.lanes", "corridor.capacity"]]
+        .first()
+        .prod(axis=1)
+    )
     written = []
     for corridor in corridors:
         suffix = "" if len(corridors) == 1 else f"_{corridor}"

@@ -157,7 +157,7 @@ def comparison_section(run_dir: Path, figures: Path) -> list[str]:
     schedule = paper_rows(run_dir / "schedule.parquet")
     demand = pd.read_parquet(run_dir / "demand.parquet")
     corridor = metrics["corridor"].iloc[0]
-    ceiling = int(metrics["lanes"].iloc[0] * metrics["capacity"].iloc[0])
+    ceiling = int(metrics["corridor.lanes"].iloc[0] * metrics["corridor.capacity"].iloc[0])
     plots.airspace_demand(demand, corridor, ceiling, figures / "fig3_demand.png")
     plots.capacity_vs_demand(
         schedule[schedule["policy"] == "dynamic"], corridor, figures / "fig4_dynamic_capacity.png"

@@ -36,6 +36,7 @@ from hydra.core.utils import JobReturn, JobStatus
 from hydra.experimental.callback import Callback
 from omegaconf import DictConfig, OmegaConf
 
+from uamdac import provenance
 from uamdac.errors import SweepFailed, UamdacError
 from uamdac.files import write_parquet
 
@@ -355,10 +356,12 @@ def finish(
     :class:`SweepFailed` (after writing everything) when any run failed."""
     results = gather(sweep_dir, jobs, returns, swept)
     results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
-    write_parquet(results, sweep_dir / RESULTS)
+    state = json.loads((sweep_dir / STATE).read_text())
+    info = provenance.sweep_record(results, state["started"])
+    write_parquet(results, sweep_dir / RESULTS, info)
+    provenance.write(sweep_dir, info)
     runs = results.drop_duplicates("run").set_index("run")
     failed = runs.index[runs["status"] == "failed"].tolist()
-    state = json.loads((sweep_dir / STATE).read_text())
     skipped = list(finished(sweep_dir).values()).count("skipped")
     print(f"sweep: {len(runs)} runs ({len(runs) - len(failed)} ok, {skipped} of "
           f"them skipped as already complete, {len(failed)} failed) in "

@@ -1,0 +1,270 @@
+"""The column dictionary of every parquet table uamdac writes, and the one conform step
+applied to a table as it is written (:func:`conform`, called by
+:func:`uamdac.files.write_parquet`).
+
+Conventions:
+
+* **Categorical** dtype for the low-cardinality text columns (:data:`CATEGORICAL`, and every
+  text-valued config column ``group.key``), with the categories in order of first appearance,
+  so the policies keep the order the run scored them in.
+* **One string dtype** (pandas' ``str``, missing values NaN) for every other text column.
+* **No duplicated columns**: a config value appears once, as ``group.key``; in metrics rows
+  ``corridor.lanes``, ``corridor.capacity`` and ``corridor.tau`` are the row's corridor's own
+  values (its override, else the shared one).
+* **Fractions** (``shortfall_rate``, ``mean_utilization``, ``gap``) are stored as fractions in
+  [0, 1]; the printed tables, figures and REPORT.md show them as percentages.
+
+The docs page "Columns" is generated from :data:`COLUMNS` by :func:`markdown`; a test fails on
+a column a run or sweep writes that is not documented here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+
+@dataclass(frozen=True)
+class Column:
+    tables: tuple[str, ...]
+    unit: str
+    description: str
+
+
+TABLES = {
+    "demand": "aircraft demand F per corridor, direction and slot",
+    "schedule": "every policy's lane schedule, scored per corridor, direction and slot",
+    "metrics": "per evaluation mode, policy and corridor: totals, solves and the config",
+    "results": "a sweep's metrics rows of every run, with the run's number and status",
+    "trips": "trip-level demand: every addressable trip and its UAM alternative",
+    "flights": "trip-level demand: every dispatched aircraft",
+    "passengers": "trip-level demand: every trip's outcome under each policy and mode",
+}
+"""Table name (``<name>.parquet``) -> what one row holds."""
+
+_S, _M = ("schedule",), ("metrics", "results")
+_SM = ("schedule", "metrics", "results")
+_T, _F, _P = ("trips",), ("flights",), ("passengers",)
+
+COLUMNS: dict[str, Column] = {
+    # keys
+    "mode": Column(
+        ("schedule", "metrics", "results", "passengers", "trips"),
+        "category",
+        "evaluation mode: as_scheduled (schedules scored as written, the paper's convention) "
+        "or flush_enforced (reversed lanes stay dark for their flush). In trips.parquet: the "
+        "source's travel mode (e.g. PRIVATE_AUTO).",
+    ),
+    "policy": Column(
+        ("schedule", "metrics", "results", "passengers"),
+        "category",
+        "dynamic, fixed_split, fixed_asymmetric, greedy or rolling.",
+    ),
+    "corridor": Column(
+        ("demand", "schedule", "metrics", "results", "flights"), "category", "corridor name."
+    ),
+    "direction": Column(
+        ("demand", "schedule", "flights", "passengers"),
+        "category",
+        "direction of travel, e.g. CC->SV.",
+    ),
+    "slot": Column(("demand", "schedule"), "slot", "slot index from horizon.start, 0-based."),
+    "time": Column(("demand", "schedule"), "HH:MM", "clock time at which the slot starts."),
+    # demand and schedule
+    "aircraft": Column(("demand",), "aircraft / slot", "aircraft demand F of the slot."),
+    "lanes": Column(_S, "lanes", "active lanes y in this direction and slot."),
+    "activated": Column(_S, "lanes", "lanes switched on at this slot (max(0, y_t − y_t−1))."),
+    "deactivated": Column(_S, "lanes", "lanes switched off at this slot (max(0, y_t−1 − y_t))."),
+    "capacity": Column(_S, "aircraft / slot", "capacity K·y of the slot."),
+    "demand": Column(_SM, "aircraft", "demand F (per slot, or summed over the day)."),
+    "served": Column(_SM, "aircraft", "aircraft served: min(F, K·y), per slot or summed."),
+    "shortfall": Column(_SM, "aircraft", "demand not served: max(0, F − K·y)."),
+    "waste": Column(_SM, "aircraft-slots", "unused capacity: max(0, K·y − F)."),
+    "flushing": Column(_S, "lanes", "lanes of the corridor inside their flush window."),
+    "flush_excess": Column(
+        _S, "lanes", "by how much the slot breaks the flush budget (2); 0 when it holds."
+    ),
+    # metrics
+    "activations": Column(_M, "count", "lane activations over the day."),
+    "deactivations": Column(_M, "count", "lane deactivations over the day."),
+    "shortfall_rate": Column(_M, "fraction (0–1)", "shortfall / demand."),
+    "mean_utilization": Column(
+        _M, "fraction (0–1)", "mean of served / (K·y) over the slots with y > 0."
+    ),
+    "flush_violations": Column(_M, "count", "corridor-slots that break the flush budget (2)."),
+    "objective": Column(
+        _M, "weighted", "c_u·shortfall + c_s·deactivations + c_w·waste, as the evaluator scores."
+    ),
+    "solver": Column(_M, "category", "dp, highs, or none (a rule-based policy)."),
+    "status": Column(
+        _M,
+        "category",
+        "solve status (optimal, feasible, ok for a rule); in results, failed for a failed run.",
+    ),
+    "termination": Column(_M, "category", "the solver's termination condition."),
+    "solver_objective": Column(_M, "weighted", "the objective the solver reported."),
+    "bound": Column(_M, "weighted", "the solver's dual bound."),
+    "gap": Column(_M, "fraction (0–1)", "relative gap |objective − bound| / |objective|."),
+    "build_seconds": Column(_M, "s", "model build time of the corridor's solves."),
+    "solve_seconds": Column(_M, "s", "solver time of the corridor's solves."),
+    "addressable_trips": Column(_M, "trips", "trips between the regions (trip-level demand)."),
+    "positive_advantage_trips": Column(_M, "trips", "addressable trips that gain from UAM."),
+    "passengers_captured": Column(_M, "passengers", "trips the market capture p_c takes."),
+    "passengers_spilled_dispatch": Column(
+        _M, "passengers", "captured passengers who waited W slots at the vertiport and drove."
+    ),
+    "passengers_spilled_corridor": Column(
+        _M, "passengers", "dispatched passengers whose flight found no corridor capacity."
+    ),
+    "passengers_served": Column(_M, "passengers", "passengers who flew."),
+    "person_hours_saved": Column(
+        _M, "person-hours / day", "driving time minus door-to-door time, summed over trips."
+    ),
+    "mean_door_to_door_minutes": Column(
+        _M, "min", "mean door-to-door time of the captured passengers."
+    ),
+    "mean_door_to_door_minutes_no_uam": Column(
+        _M, "min", "mean driving time of the captured passengers (no UAM)."
+    ),
+    "mean_door_to_door_minutes_all_trips": Column(
+        _M, "min", "mean door-to-door time over every addressable trip."
+    ),
+    "mean_door_to_door_minutes_all_trips_no_uam": Column(
+        _M, "min", "mean driving time over every addressable trip."
+    ),
+    # results (sweeps)
+    "run": Column(("results",), "index", "the run's job number in the sweep."),
+    "run_dir": Column(("results",), "path", "the run's folder, relative to the sweep folder."),
+    "config_hash": Column(("results",), "hex", "digest of the run's config and source (resume)."),
+    "run_seconds": Column(("results",), "s", "wall time of the run."),
+    "error": Column(("results",), "text", "the one-line error of a failed run, else missing."),
+    # trips (trip-level demand)
+    "passenger_id": Column(("trips", "passengers"), "id", "the trip's index in trips.parquet."),
+    "activity_id": Column(_T, "id", "the trip's id in the source."),
+    "person_id": Column(_T, "id", "the traveller's id in the source."),
+    "travel_purpose": Column(_T, "category", "the trip's purpose (Replica's names)."),
+    "start_time": Column(_T, "text", "local start time with its time zone, as in the source."),
+    "start_minute": Column(_T, "min", "start time in minutes after midnight."),
+    "duration_minutes": Column(_T, "min", "driving time (door to door without UAM)."),
+    "distance_miles": Column(_T, "mi", "driving distance."),
+    "origin_bgrp": Column(_T, "id", "origin census block group (12-digit FIPS)."),
+    "origin_bgrp_lat": Column(_T, "°", "origin block-group latitude."),
+    "origin_bgrp_lng": Column(_T, "°", "origin block-group longitude."),
+    "destination_bgrp": Column(_T, "id", "destination census block group (12-digit FIPS)."),
+    "destination_bgrp_lat": Column(_T, "°", "destination block-group latitude."),
+    "destination_bgrp_lng": Column(_T, "°", "destination block-group longitude."),
+    "origin_region": Column(_T, "category", "region of the trip's origin."),
+    "destination_region": Column(_T, "category", "region of the trip's destination."),
+    "origin_vertiport": Column(
+        ("trips", "flights", "passengers"), "category", "the vertiport the trip flies from."
+    ),
+    "destination_vertiport": Column(
+        ("trips", "flights", "passengers"), "category", "the vertiport the trip flies to."
+    ),
+    "first_mile_minutes": Column(_T, "min", "access time to the origin vertiport."),
+    "flight_minutes": Column(_T, "min", "processing, climb, cruise and descent."),
+    "last_mile_minutes": Column(_T, "min", "egress time from the destination vertiport."),
+    "uam_minutes": Column(_T, "min", "door-to-door time with UAM (no waiting)."),
+    "advantage_minutes": Column(_T, "min", "duration_minutes − uam_minutes."),
+    "capture_rank": Column(_T, "rank", "order in which the capture rule takes trips."),
+    "captured": Column(("trips", "passengers"), "bool", "taken by the market capture p_c."),
+    # flights
+    "flight_id": Column(("flights", "passengers"), "id", "the flight's index in flights.parquet."),
+    "dispatch_slot": Column(_F, "slot", "slot in which the aircraft left the vertiport."),
+    "entry_minute": Column(_F, "min", "minute after midnight it enters the corridor."),
+    "entry_slot": Column(_F, "slot", "slot in which it enters the corridor (its demand slot)."),
+    "passengers": Column(_F, "passengers", "passengers on board."),
+    # passengers
+    "arrival_slot": Column(_P, "slot", "slot of arrival at the vertiport (captured only)."),
+    "outcome": Column(
+        _P,
+        "category",
+        "not_captured, served, spilled_dispatch or spilled_corridor.",
+    ),
+    "spill_reason": Column(_P, "category", "why a spilled passenger drove (wait, closed, …)."),
+    "drive_minutes": Column(_P, "min", "the trip's driving time."),
+    "door_to_door_minutes": Column(_P, "min", "the trip's door-to-door time under the policy."),
+}
+"""Column name -> the tables that hold it, its unit and its meaning."""
+
+CONFIG_PREFIXES = (
+    "demand.", "dispatch.", "corridor.", "policy.", "forecast.", "solver.", "evaluate.",
+    "horizon.", "network.",
+)  # fmt: skip
+"""Config columns ``group.key`` (metrics and results): every scalar config value of the run
+(see the configuration reference), plus ``demand.source``, ``forecast.name`` and
+``solver.name``, the options chosen for those groups."""
+
+CATEGORICAL = frozenset(name for name, column in COLUMNS.items() if column.unit == "category")
+"""Low-cardinality text columns, written as categoricals."""
+
+
+def documented(name: str) -> bool:
+    """Whether ``name`` has an entry (a config column is documented by its prefix)."""
+    return name in COLUMNS or name.startswith(CONFIG_PREFIXES)
+
+
+def _is_text(series: pd.Series) -> bool:
+    if isinstance(series.dtype, pd.CategoricalDtype):
+        return False
+    if pd.api.types.is_string_dtype(series.dtype):
+        return True
+    if series.dtype == object:
+        values = series.dropna()
+        return len(values) > 0 and values.map(type).eq(str).all()
+    return False
+
+
+def conform(frame: pd.DataFrame) -> pd.DataFrame:
+    """A copy of ``frame`` with uamdac's dtype conventions: :data:`CATEGORICAL` columns and
+    text-valued config columns as categoricals (categories in order of first appearance),
+    every other text column as pandas' one ``str`` dtype. Values are never changed."""
+    out = frame.copy(deep=False)
+    for name in out.columns:
+        series = out[name]
+        categorical = name in CATEGORICAL or name.startswith(CONFIG_PREFIXES)
+        if isinstance(series.dtype, pd.CategoricalDtype):
+            continue
+        if not _is_text(series):
+            continue
+        if categorical:
+            text = series.astype(pd.StringDtype(na_value=np.nan))
+            out[name] = pd.Categorical(text, categories=pd.unique(text.dropna()))
+        else:
+            out[name] = series.astype(pd.StringDtype(na_value=np.nan))
+    out.attrs = dict(frame.attrs)
+    return out
+
+
+def markdown() -> str:
+    """The docs page: one table per parquet file, then the config columns."""
+    lines = [
+        "# Columns",
+        "",
+        "Generated from `uamdac/columns.py` (do not edit here). Every table is written with "
+        "one dtype convention: categorical for the low-cardinality text columns, pandas' "
+        "`str` for other text; fractions are stored in [0, 1] and shown as percentages in "
+        "the printed tables, figures and REPORT.md.",
+        "",
+    ]
+    for table, what in TABLES.items():
+        lines += [f"## `{table}.parquet`", "", f"One row: {what}.", ""]
+        lines += ["| column | unit | meaning |", "|---|---|---|"]
+        for name, column in COLUMNS.items():
+            if table in column.tables:
+                lines.append(f"| `{name}` | {column.unit} | {column.description} |")
+        if table in ("metrics", "results"):
+            lines.append(
+                "| `group.key` | as configured | every scalar config value of the run, e.g. "
+                "`corridor.lanes`, `demand.pc`; `demand.source`, `forecast.name` and "
+                "`solver.name` name the options chosen. In metrics rows, `corridor.lanes`, "
+                "`corridor.capacity` and `corridor.tau` are the row's corridor's own values. |"
+            )
+        lines.append("")
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    print(markdown())
