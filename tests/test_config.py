@@ -103,6 +103,7 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["demand.pc=1.5"], r"^demand.pc: must be in \(0, 1\], got 1.5"),
         (["dispatch.min_load=5"], r"^dispatch.min_load: must be in \[1, cap=4\], got 5"),
         (["dispatch.min_load=0"], r"^dispatch.min_load: must be in \[1, cap=4\], got 0"),
+        (["dispatch.rule=half"], r"^dispatch.rule: must be one of min_load, full_only, got 'half'"),
         (["dispatch.cap=0"], r"^dispatch.cap: must be an integer >= 1, got 0"),
         (["dispatch.max_wait_slots=-1"], r"^dispatch.max_wait_slots: must be >= 0, got -1"),
         (["dispatch.cruise_kmh=0"], r"^dispatch.cruise_kmh: must be > 0"),

@@ -25,6 +25,17 @@ def test_a_full_and_a_min_load_aircraft():
     assert (b.reason == BOARDED).all() and list(b.flight) == [0, 0, 0, 0, 1, 1, 1]
 
 
+def test_full_only_sends_only_full_aircraft_and_the_remainder_waits_then_spills():
+    rule = DispatchConfig(rule="full_only")
+    assert rule.boarding_min_load == rule.cap
+    b = run_queue([0] * 7, min_load=rule.boarding_min_load)  # min_load's 4 + 3 becomes 4
+    assert list(b.flight_load) == [4]
+    assert list(b.reason) == [BOARDED] * 4 + [WAIT] * 3 and list(b.leave_slot[4:]) == [1] * 3
+    b = run_queue([0] * 7 + [1], min_load=rule.boarding_min_load)  # 3 + 1 fill the second
+    assert list(b.flight_load) == [4, 4] and list(b.flight_slot) == [0, 1]
+    assert DispatchConfig().boarding_min_load == 3  # min_load, the default, keeps MIN_LOAD
+
+
 def test_a_short_remainder_waits_one_slot_and_pools_with_the_next_arrivals():
     b = run_queue([0] * 9 + [1] * 2)  # slot 0: 2 full, 1 waits; slot 1: 1 + 2 = 3 fly
     assert list(b.flight_load) == [4, 4, 3] and list(b.flight_slot) == [0, 0, 1]

@@ -7,6 +7,10 @@ from dataclasses import dataclass
 from uamdac.config.checks import require
 
 
+DISPATCH_RULES = ("min_load", "full_only")
+"""The two readings of the paper's dispatch rule (``dispatch.rule``)."""
+
+
 @dataclass
 class DispatchConfig:
     """The UAM service between the vertiports: the boarding queue and the flight model.
@@ -15,10 +19,17 @@ class DispatchConfig:
     already are aircraft and ignore it.
     """
 
+    rule: str = "min_load"
+    """How a queue dispatches (the paper states both readings): ``min_load`` sends every full
+    aircraft plus one partly filled aircraft when MIN_LOAD or more passengers remain ("at
+    least 75 % full"); ``full_only`` sends full aircraft only, the rest wait ("as many
+    fully-loaded aircraft as the queue allows", which its own 9,128 passengers on ≈2,282
+    aircraft, 4.00 each, imply). ``min_load`` is the default: it reproduces more of the
+    paper's numbers on the calibrated synthetic day (see the calibration page)."""
     cap: int = 4
     """CAP: seats per aircraft."""
     min_load: int = 3
-    """MIN_LOAD: the fewest passengers a partly filled aircraft leaves with."""
+    """MIN_LOAD: the fewest passengers a partly filled aircraft leaves with (rule=min_load)."""
     max_wait_slots: int = 1
     """W: a passenger not boarded within W slots after the arrival slot spills to driving."""
     cruise_kmh: float = 240.0
@@ -36,7 +47,18 @@ class DispatchConfig:
     """Spilled passengers drive; true adds the minutes they spent at the vertiport before
     giving up (or before their flight was rejected) to their door-to-door time."""
 
+    @property
+    def boarding_min_load(self) -> int:
+        """The partly-filled threshold the queue applies: ``min_load``, or ``cap`` under
+        ``full_only`` (a remainder is always below CAP, so only full aircraft leave)."""
+        return self.cap if self.rule == "full_only" else self.min_load
+
     def validate(self, key: str = "dispatch") -> None:
+        require(
+            self.rule in DISPATCH_RULES,
+            f"{key}.rule",
+            f"must be one of {', '.join(DISPATCH_RULES)}, got {self.rule!r}",
+        )
         require(self.cap >= 1, f"{key}.cap", f"must be an integer >= 1, got {self.cap}")
         require(
             1 <= self.min_load <= self.cap,

@@ -3,7 +3,9 @@
 One FIFO queue per (origin vertiport, destination vertiport). A passenger joins the queue in
 the slot of arrival at the vertiport. In every slot, after that slot's arrivals have joined,
 the queue of q passengers sends floor(q / CAP) full aircraft plus one more if the remainder
-is >= MIN_LOAD, boarding the longest-waiting passengers first. A passenger who arrived in
+is >= MIN_LOAD (``dispatch.rule=min_load``; under ``full_only`` only the full aircraft leave,
+which is the same recursion with MIN_LOAD = CAP), boarding the longest-waiting passengers
+first. A passenger who arrived in
 slot a and is not boarded in slots a, ..., a + W spills to driving at the end of slot a + W;
 whoever is still queued when the horizon ends spills too (reason ``closed``).
 

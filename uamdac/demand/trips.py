@@ -199,7 +199,7 @@ def dispatch_captured(
     slot = horizon.slot_of_minute(arrival[captured]).astype(np.int64)
     result = board(
         queue, slot, arrival[captured], PORTS * PORTS, horizon.slots,
-        dispatch.cap, dispatch.min_load, dispatch.max_wait_slots,
+        dispatch.cap, dispatch.boarding_min_load, dispatch.max_wait_slots,
     )  # fmt: skip
     origin, destination = np.divmod(result.flight_queue, PORTS)
     entry = entry_minutes(result.flight_slot, offset_km()[origin], horizon, dispatch)
