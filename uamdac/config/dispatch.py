@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 from uamdac.config.checks import require
 
-
 DISPATCH_RULES = ("min_load", "full_only")
 """The two readings of the paper's dispatch rule (``dispatch.rule``)."""
 
