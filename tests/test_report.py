@@ -1,38 +1,75 @@
-"""``make paper`` end to end: the real runs, REPORT.md with ours / paper / ratio, the figures."""
+"""``make paper`` end to end, run once: the real runs, REPORT.md, calibration.json with every
+check pinned to its tolerance, and the regenerated figures."""
 
 from __future__ import annotations
 
-import re
+import json
 import subprocess
 import sys
 
 import pytest
 from conftest import ROOT
 
+from uamdac import report
+
+
+@pytest.fixture(scope="module")
+def paper(tmp_path_factory):
+    out = tmp_path_factory.mktemp("paper") / "paper"
+    proc = subprocess.run([sys.executable, "-m", "uamdac.report", "--out", str(out)], cwd=ROOT,
+                          capture_output=True, text=True, timeout=1200)  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    return out
+
 
 @pytest.mark.slow
-def test_the_report_compares_every_results_number_and_regenerates_the_figures(tmp_path):
-    out = tmp_path / "paper"
-    proc = subprocess.run([sys.executable, "-m", "uamdac.report", "--out", str(out)], cwd=ROOT,
-                          capture_output=True, text=True, timeout=900)  # fmt: skip
-    assert proc.returncode == 0, proc.stderr
-    report = (out / "REPORT.md").read_text()
-    # every quoted number of the paper sits beside ours with a ratio
-    for row in (
-        r"\| Dynamic \(MILP\) \| shortfall \(aircraft\) \| [\d,]+ \| 299 \| [\d.]+ \|",
-        r"\| Greedy reactive \| deactivations \| [\d,]+ \| 75 \| [\d.]+ \|",
-        r"\| captured passengers / day \| [\d,]+ \| 14,241 \| [\d.]+ \|",
-        r"\| spilled at dispatch \| [\d,]+ \| 5,113 \| [\d.]+ \|",
-        r"\| 10 \| [\d,]+ \| 4,610 \| [\d.]+ \|",  # Fig. 5 person-hours at L = 10
-        r"\| served passengers \| 0.8 \| 10 \| [\d,]+ \| 22,572 \| [\d.]+ \|",
-        r"\| Greedy reactive \| [\d,]+ \| [\d,]+ \| [1-9]\d* \|",
-        r"\| no-UAM mean trip minutes \| \d+\.\d \| 89\.9 \| [\d.]+ \|",  # minutes keep a decimal
-    ):  # flush-enforced table
-        assert re.search(row, report), row  # fmt: skip
-    assert "missing" not in report and "Failed" not in report
+def test_every_calibration_check_sits_on_its_side_of_its_tolerance(paper):
+    records = {r["key"]: r for r in json.loads((paper / "calibration.json").read_text())}
+    assert set(records) == {c.key for c in report.CHECKS}  # every check has a value
+    for key, record in records.items():
+        assert record["ours"] is not None, key
+        expected = key not in report.CAUSES  # a listed cause means a known miss
+        assert record["passed"] is expected, (
+            f"{key}: ours {record['ours']}, paper {record['paper']} ({record['tolerance']}): "
+            + ("now passes; drop its cause from report.CAUSES" if record["passed"]
+               else "misses; fix it or add its cause to report.CAUSES")
+        )  # fmt: skip
+        assert (record["cause"] is None) is expected
+    assert set(report.CAUSES) <= set(records)
+
+
+@pytest.mark.slow
+def test_the_report_states_provenance_both_readings_and_the_misses(paper):
+    text = (paper / "REPORT.md").read_text()
+    head = text.split("## ")[0]
+    assert "git commit `" in head and "HiGHS" in head and "pandas" in head
+    assert "checks pass" in head
+    assert "## The dispatch rule: both readings" in text
+    assert "`min_load` stays the default because it reproduces more of the paper" in text
+    for key, cause in report.CAUSES.items():
+        assert cause in text, key  # every miss is listed with its cause
+    assert "not yet explained" not in text and "missing" not in text and "Failed" not in text
+    assert "no ratio or check" in text  # the paper's solve time is not compared
+    for folder in ("comparison", "comparison_full_only", "lanes", "sensitivity"):
+        assert (paper / folder / "provenance.json").is_file(), folder
     for figure in ("fig3_demand", "fig4_dynamic_capacity", "fig5_person_hours", "fig6_schedules",
                    "fig7_comparison", "fig8_sensitivity", "lanes_aircraft"):  # fmt: skip
-        assert f"figures/{figure}.png" in report
-        assert (out / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
-    for sweep in ("lanes", "sensitivity"):
-        assert (out / sweep / "results.parquet").is_file()
+        assert f"figures/{figure}.png" in text
+        assert (paper / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
+
+
+def test_a_tolerance_reads_both_sides_and_ranges():
+    assert report.VOLUME.passes(120, 100) and not report.VOLUME.passes(121, 100)
+    assert report.VOLUME.passes(80, 100) and not report.VOLUME.passes(79, 100)
+    assert report.FRACTION.passes(0.53, (0.36, 0.48)) and not report.FRACTION.passes(
+        0.54, (0.36, 0.48)
+    )
+    assert report.EXACT.passes(6, 6) and not report.EXACT.passes(8, 10)
+
+
+def test_first_zero_needs_zero_at_every_larger_lane_count():
+    import pandas as pd
+
+    assert report.first_zero(pd.Series({2: 5, 4: 0, 6: 0})) == 4
+    assert report.first_zero(pd.Series({2: 0, 4: 3, 6: 0})) == 6  # a zero at 2 alone is not it
+    assert report.first_zero(pd.Series({2: 5, 4: 1})) == report.NONE

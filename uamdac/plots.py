@@ -155,13 +155,25 @@ def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Pat
     return save(fig, path)
 
 
-def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
-    """Shortfall, waste, deactivations and mean utilization per policy (paper Fig. 7)."""
+PAPER_MARK = {"marker": "D", "color": "black", "s": 22, "zorder": 5, "label": "paper"}
+"""How the paper's own values are drawn over ours."""
+
+
+def _headroom(ax: plt.Axes, top: float) -> None:
+    """Room above the tallest bar or point for its value label (never on the frame)."""
+    ax.set_ylim(0, top * 1.18 if top > 0 else 1)
+
+
+def comparison_bars(
+    summary: pd.DataFrame, path: Path, paper: dict[str, dict[str, float]] | None = None
+) -> Path:
+    """Shortfall, waste, deactivations and mean utilization per policy (paper Fig. 7), with
+    ``paper`` (policy -> metric -> value) drawn as black diamonds where given."""
     panels = [
-        ("shortfall", "shortfall (aircraft)"),
-        ("waste", "wasted capacity (aircraft-slots)"),
-        ("deactivations", "deactivations"),
-        ("mean_utilization", "mean utilization (%)"),
+        ("shortfall", "shortfall", "aircraft"),
+        ("waste", "wasted capacity", "aircraft-slots"),
+        ("deactivations", "deactivations", "count / day"),
+        ("mean_utilization", "mean utilization", "%"),
     ]
     data = summary.assign(
         label=summary["policy"].map(lambda p: TITLES.get(p, p)),
@@ -169,37 +181,68 @@ def comparison_bars(summary: pd.DataFrame, path: Path) -> Path:
     )
     colours = sns.color_palette("deep", len(data))
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
-    for ax, (column, title) in zip(axes, panels, strict=True):
+    for ax, (column, title, unit) in zip(axes, panels, strict=True):
         bars = ax.bar(data["label"], data[column], color=colours)
-        ax.bar_label(bars, fmt="%.0f", fontsize=8)
+        ax.bar_label(bars, fmt="%.0f", fontsize=8, padding=2)
+        top = float(data[column].max())
+        if paper:
+            scale = 100 if column == "mean_utilization" else 1
+            points = [
+                (n + 0.3, scale * paper[p][column])
+                for n, p in enumerate(data["policy"])
+                if column in paper.get(p, {})
+            ]  # fmt: skip (beside the bar's label)
+            if points:
+                ax.scatter(*zip(*points, strict=True), **PAPER_MARK)
+                top = max(top, max(v for _, v in points))
+        _headroom(ax, top)
         ax.set_title(title, fontsize=10)
+        ax.set_ylabel(unit)
         ax.tick_params(axis="x", rotation=30, labelsize=8)
         ax.grid(axis="y", alpha=0.3)
-    fig.suptitle(f"Policy comparison on the same demand ({', '.join(summary['mode'].unique())})")
+    if paper:
+        axes[0].legend(loc="upper left", fontsize=8, frameon=False)
+    modes = ", ".join(dict.fromkeys(summary["mode"]))
+    fig.suptitle(f"Policy comparison on the same demand (evaluate.mode={modes})")
     fig.tight_layout()
     return save(fig, path)
 
 
-def travel_time_vs_lanes(rows: pd.DataFrame, path: Path) -> Path:
+def travel_time_vs_lanes(
+    rows: pd.DataFrame, path: Path, paper: dict[int, float] | None = None
+) -> Path:
     """Person-hours saved and mean door-to-door minutes against the lane count (paper Fig. 5),
-    from one policy's sweep rows, with the no-UAM day as L = 0 and a dashed reference."""
+    from one policy's sweep rows, with the no-UAM day as a separate point at L = 0 (not
+    joined to L = 2: it is another system, not a lane count) and a dashed reference;
+    ``paper`` (L -> person-hours) is drawn as black diamonds."""
     rows = rows.sort_values("corridor.lanes")
-    lanes = np.concatenate([[0], rows["corridor.lanes"].to_numpy()])
+    lanes = rows["corridor.lanes"].to_numpy()
     no_uam = float(rows["mean_door_to_door_minutes_no_uam"].iloc[0])
+    blue, orange = sns.color_palette("deep")[:2]
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.9))
-    saved = np.concatenate([[0.0], rows["person_hours_saved"].to_numpy(float)])
-    left.plot(lanes, saved, marker="o", color=sns.color_palette("deep")[0])
+    left.plot(lanes, rows["person_hours_saved"].to_numpy(float), marker="o", color=blue,
+              label="ours")  # fmt: skip
+    left.scatter([0], [0.0], marker="s", color="grey", zorder=4, label="no UAM")
+    if paper:
+        left.scatter(list(paper), list(paper.values()), **PAPER_MARK)
     left.set_ylabel("person-hours saved / day")
-    minutes = np.concatenate([[no_uam], rows["mean_door_to_door_minutes"].to_numpy(float)])
-    right.plot(lanes, minutes, marker="o", color=sns.color_palette("deep")[1])
+    left.legend(frameon=False, fontsize=8, loc="lower right")
+    right.plot(lanes, rows["mean_door_to_door_minutes"].to_numpy(float), marker="o",
+               color=orange, label="ours")  # fmt: skip
+    right.scatter([0], [no_uam], marker="s", color="grey", zorder=4)
     right.axhline(no_uam, color="black", ls="--", lw=1, label=f"no UAM ({no_uam:.1f} min)")
-    right.set_ylabel("mean door-to-door minutes")
-    right.legend(frameon=False)
+    right.set_ylabel("mean door-to-door (min)")
+    right.legend(frameon=False, fontsize=8)
     for ax in (left, right):
-        ax.set_xticks(lanes)
+        ax.set_xticks([0, *lanes])
         ax.set_xlabel("lanes L (0 = no UAM)")
         ax.grid(alpha=0.3)
-    fig.suptitle("Travel-time impact of the lane count (captured passengers, dynamic policy)")
+    mode = ", ".join(dict.fromkeys(rows["mode"])) if "mode" in rows else "as_scheduled"
+    runs = rows["run"].nunique() if "run" in rows else len(rows)
+    fig.suptitle(
+        "Travel-time impact of the lane count (captured passengers, dynamic policy, "
+        f"{mode}, {runs} runs)"
+    )
     fig.tight_layout()
     return save(fig, path)
 
@@ -316,8 +359,29 @@ LABELS = {
 PERCENT = ("mean_utilization", "shortfall_rate")
 
 
+UNITS = {
+    "served": "aircraft / day",
+    "passengers_served": "passengers / day",
+    "person_hours_saved": "person-hours / day",
+    "mean_door_to_door_minutes": "min",
+    "shortfall": "aircraft / day",
+    "shortfall_rate": "%",
+    "waste": "aircraft-slots / day",
+    "mean_utilization": "%",
+    "deactivations": "count / day",
+    "activations": "count / day",
+    "flush_violations": "corridor-slots / day",
+    "objective": "weighted (C_u, C_s, C_w)",
+}
+"""The y-axis label of each metric's panel."""
+
+
 def label(key: str) -> str:
     return LABELS.get(key, key)
+
+
+def unit(metric: str) -> str:
+    return UNITS.get(metric, label(metric))
 
 
 def _shown(frame: pd.DataFrame, metric: str) -> pd.Series:
@@ -355,10 +419,17 @@ def _x_positions(values: Sequence[object]) -> tuple[dict[object, float], bool]:
 
 
 def sweep_lines(
-    frame: pd.DataFrame, x: str, y: str | None, metrics: Sequence[str], title: str, path: Path
+    frame: pd.DataFrame,
+    x: str,
+    y: str | None,
+    metrics: Sequence[str],
+    title: str,
+    path: Path,
+    paper: dict[str, list[tuple[object, object, float]]] | None = None,
 ) -> Path:
     """One panel per metric against ``x``, one line per value of ``y`` (the paper's Fig. 8).
-    A whole-number metric gets whole-number ticks."""
+    A whole-number metric gets whole-number ticks; ``paper`` (metric -> (y, x, value)) is
+    drawn as black-edged diamonds in the line's colour."""
     ncols = 2 if len(metrics) > 1 else 1
     nrows = int(np.ceil(len(metrics) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.2 * ncols, 3.9 * nrows), squeeze=False)
@@ -369,11 +440,19 @@ def sweep_lines(
     palette = sns.color_palette("viridis" if y != "policy" else "deep", len(groups))
     xs = sorted(frame[x].unique())
     position, even = _x_positions(xs)
+    colour_of = {value: colour for colour, (value, _) in zip(palette, groups, strict=True)}
     for ax, metric in zip(axes.flat, metrics, strict=False):
         for colour, (value, part) in zip(palette, groups, strict=True):
             part = part.sort_values(x)
             ax.plot(part[x].map(position), _shown(part, metric), marker="o", ms=4, lw=1.6,
                     color=colour, label=_tick(value) if y else None)  # fmt: skip
+        for at, where, value in (paper or {}).get(metric, []):
+            if where in position:
+                shown = 100 * value if metric in PERCENT else value
+                ax.scatter([position[where]], [shown], marker="D", s=36, zorder=5,
+                           color=colour_of.get(at, "white"), edgecolors="black",
+                           label="paper" if at is None else None)  # fmt: skip
+        ax.set_ylabel(unit(metric))
         ax.set_xticks([position[v] for v in xs], [_tick(v) for v in xs])
         ax.set_xlabel(label(x) + (" (evenly spaced)" if even else ""))
         shown = _shown(frame, metric).dropna()
@@ -387,6 +466,10 @@ def sweep_lines(
         ax.set_visible(False)
     if y:
         handles, labels = axes.flat[0].get_legend_handles_labels()
+        if paper:
+            handles.append(plt.Line2D([], [], marker="D", ls="", color="white",
+                                      markeredgecolor="black"))  # fmt: skip
+            labels.append("paper")
         fig.legend(handles, labels, title=label(y), loc="center left", frameon=False,
                    bbox_to_anchor=(1.0, 0.5))  # fmt: skip
     fig.suptitle(title)
@@ -445,22 +528,23 @@ def write_sweep_figures(
     frame = sweep_frame(results, x, y, metrics, policy, where)
     who = "Every policy" if y == "policy" else TITLES.get(policy, policy)
     over = label(x) + (f" × {label(y)}" if y and y != "policy" else "")
-    points = finished.groupby([x, y] if y else [x])["run"].nunique().max()
+    points = frame.attrs["per_point"]
     mean = f", mean of {points} runs per point" if points > 1 else ""
-    filters = "".join(f", {k}={v}" for k, v in (where or {}).items())
+    filters = "".join(f", {k}={v}" for k, v in (where or {}).items() if k != "mode")
+    shown = f" ({frame.attrs['mode'] or 'one mode'}, {frame.attrs['runs']} runs)"
     written = [
         sweep_lines(
             frame,
             x,
             y,
             metrics,
-            f"{who}, sweep over {over}{filters}{mean}",
+            f"{who}, sweep over {over}{filters}{mean}{shown}",
             outdir / "sweep_lines.png",
         )
     ]
     if y and y != "policy" and frame[y].nunique() > 1:
         for metric in metrics:
-            title = f"{who}: {label(metric)}{filters}{mean}"
+            title = f"{who}: {label(metric)}{filters}{mean}{shown}"
             path = outdir / f"heatmap_{metric}.png"
             written.append(sweep_heatmap(frame, x, y, metric, title, path))
     for name in spec.get("extra", []):

@@ -441,4 +441,7 @@ def sweep_frame(
     group = [x, *([y] if y else [])]
     how = {m: ("mean" if m.startswith("mean_") or m.endswith("_rate") else "sum") for m in metrics}
     per_run = rows.groupby([*dict.fromkeys(["run", *group])], sort=True).agg(how)
-    return per_run.groupby(group, sort=True)[list(metrics)].mean().reset_index()
+    frame = per_run.groupby(group, sort=True)[list(metrics)].mean().reset_index()
+    frame.attrs = {"runs": int(rows["run"].nunique()), "mode": (where or {}).get("mode"),
+                   "per_point": int(rows.groupby(group)["run"].nunique().max())}  # fmt: skip
+    return frame
