@@ -12,7 +12,7 @@ $(STAMP): pyproject.toml
 	$(PY) -m pip install --quiet -e '.[dev]'
 	touch $(STAMP)
 
-.PHONY: help install run sweep paper test test-fast lint format bench clean
+.PHONY: help install run sweep paper test test-fast lint format bench docs clean
 
 help: ## list the targets
 	@grep -E '^[a-z-]+:.*## ' $(MAKEFILE_LIST) | awk -F':.*## ' '{printf "  make %-10s %s\n", $$1, $$2}'
@@ -35,15 +35,19 @@ test-fast: $(STAMP) ## the test suite without the tests marked slow
 	$(PY) -m pytest -m "not slow"
 
 lint: $(STAMP) ## ruff lint and format check
-	$(VENV)/bin/ruff check uamdac hydra_plugins tests benchmarks
-	$(VENV)/bin/ruff format --check uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff check uamdac hydra_plugins tests benchmarks docs examples
+	$(VENV)/bin/ruff format --check uamdac hydra_plugins tests benchmarks docs examples
 
 format: $(STAMP) ## apply ruff's formatting and safe fixes
-	$(VENV)/bin/ruff format uamdac hydra_plugins tests benchmarks
-	$(VENV)/bin/ruff check --fix uamdac hydra_plugins tests benchmarks
+	$(VENV)/bin/ruff format uamdac hydra_plugins tests benchmarks docs examples
+	$(VENV)/bin/ruff check --fix uamdac hydra_plugins tests benchmarks docs examples
 
 bench: $(STAMP) ## benchmarks: medians and ratios measured in one run
 	$(PY) -m benchmarks $(ARGS)
 
+docs: $(STAMP) ## the documentation site (Sphinx, offline, warnings as errors) into docs/_build/html
+	$(PY) -m sphinx -E -W --keep-going -q -b html docs docs/_build/html
+	@echo "docs: docs/_build/html/index.html"
+
 clean: ## remove outputs and caches (keeps .venv)
-	rm -rf outputs .pytest_cache .ruff_cache
+	rm -rf outputs .pytest_cache .ruff_cache docs/_build docs/_generated

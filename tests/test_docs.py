@@ -1,0 +1,29 @@
+"""The documentation site builds offline with warnings as errors (what ``make docs`` runs),
+with the API reference and the column dictionary generated from the code."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+
+from uamdac import columns
+
+
+@pytest.mark.slow
+def test_the_docs_build_with_warnings_as_errors(tmp_path):
+    out = tmp_path / "html"
+    proc = subprocess.run(
+        [sys.executable, "-m", "sphinx", "-E", "-W", "--keep-going", "-q", "-b", "html",
+         str(ROOT / "docs"), str(out)],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    api = (out / "api.html").read_text()
+    for name in ("uamdac.pipeline.run", "uamdac.provenance.record", "uamdac.columns.conform"):
+        assert f'id="{name}"' in api, name  # documented from its docstring
+    page = (out / "columns.html").read_text()
+    for name in columns.COLUMNS:
+        assert name in page, name
