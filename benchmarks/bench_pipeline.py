@@ -6,38 +6,35 @@ from __future__ import annotations
 import dataclasses
 
 from benchmarks import Row, median_seconds
-from uamdac.config import DispatchConfig, SyntheticDemandConfig
+from uamdac.config import DispatchConfig, NetworkConfig, SyntheticDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import synthetic
 from uamdac.demand.dispatch import board
-from uamdac.demand.geography import VERTIPORT_NAMES
 from uamdac.demand.trips import build
+from uamdac.network import load_network
 
 TRIPS = 100_000
 DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
 CC_SV = (Corridor(name="CC-SV", a="CC", b="SV", lanes=6, capacity=6, tau=2),)
 
 
+NETWORK = load_network(NetworkConfig())
+
+
 def scaled(trips: int) -> SyntheticDemandConfig:
     """The default day with every trip count scaled so the day has ``trips`` trips."""
-    base = SyntheticDemandConfig()
-    total = 2 * (base.commuters + base.reverse_commuters) + base.other_trips
-    k = trips / total
-    return dataclasses.replace(
-        base,
-        commuters=round(base.commuters * k),
-        reverse_commuters=round(base.reverse_commuters * k),
-        other_trips=round(base.other_trips * k),
-    )
+    flows = NETWORK.flows
+    total = 2 * flows["commuters"].sum() + flows["other_trips"].sum()
+    return dataclasses.replace(SyntheticDemandConfig(), scale=trips / total)
 
 
 def run(repeats: int) -> list[Row]:
     demand, dispatch = scaled(TRIPS), DispatchConfig()
-    trips = synthetic.generate_trips(demand)
+    trips = synthetic.generate_trips(demand, NETWORK)
     per = TRIPS / len(trips)
-    itinerary = build(trips, demand, dispatch, DAY, CC_SV, "synthetic").itinerary
+    itinerary = build(trips, demand, dispatch, DAY, CC_SV, NETWORK, "synthetic").itinerary
 
-    index = {name: n for n, name in enumerate(VERTIPORT_NAMES)}
+    index = {name: n for n, name in enumerate(NETWORK.port_names)}
     on = itinerary.trips.set_index("passenger_id").loc[itinerary.passengers["passenger_id"]]
     queue = (
         on["origin_vertiport"].map(index).to_numpy() * len(index)
@@ -55,14 +52,18 @@ def run(repeats: int) -> list[Row]:
         Row(
             section,
             "generate the synthetic day",
-            per * median_seconds(lambda: synthetic.generate_trips(demand), repeats),
+            per * median_seconds(lambda: synthetic.generate_trips(demand, NETWORK), repeats),
             "s",
             "per 100k trips",
         ),
         Row(
             section,
             "regions + capture + dispatch + entry",
-            per * median_seconds(lambda: build(trips, demand, dispatch, DAY, CC_SV, "s"), repeats),
+            per
+            * median_seconds(
+                lambda: build(trips, demand, dispatch, DAY, CC_SV, NETWORK, "s"),
+                repeats,
+            ),
             "s",
             "per 100k trips",
         ),

@@ -2,6 +2,7 @@
 # uamdac/config/ (where every default value and its meaning lives).
 defaults:
   - uamdac_schema
+  - network: cc_sv
   - demand: synthetic
   - dispatch: default
   - corridor: cc_sv
@@ -51,7 +52,8 @@ hydra:
         python -m uamdac corridor.lanes=8 corridor.tau=3 corridor.capacity=6
         python -m uamdac policy.c_s=0.5 policy.names=[dynamic,greedy]
         python -m uamdac demand=series demand.path=my_demand.csv
-        python -m uamdac corridor=pair                      # a two-corridor set
+        python -m uamdac network=bay_area                   # five regions, five corridors
+        python -m uamdac network.path=my_network            # your own tables (README, Networks)
         python -m uamdac solver=highs                       # HiGHS instead of the exact DP
         python -m uamdac forecast.sigma0=0.3 policy.rolling.horizon_slots=36
         python -m uamdac evaluate.mode=flush_enforced       # print what is really deliverable

@@ -104,7 +104,7 @@ def test_cfg_job_prints_the_resolved_config():
     assert "lanes: 6" in proc.stdout and "c_s: 0.1" in proc.stdout
 
 
-def test_a_replica_file_without_trips_between_the_regions_writes_no_table(tmp_path):
+def test_a_replica_file_without_trips_on_a_corridor_writes_no_table(tmp_path):
     trips = tmp_path / "trips.csv"
     pd.DataFrame(
         {
@@ -122,8 +122,8 @@ def test_a_replica_file_without_trips_between_the_regions_writes_no_table(tmp_pa
     proc = uamdac("demand=replica", f"demand.path={trips}", f"hydra.run.dir={out}")
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert proc.stderr.strip() == (
-        f"uamdac: error: {trips}: no trip between the regions CC and SV among 1 trips "
-        "(demand.assign=county)"
+        f"uamdac: error: {trips}: no trip is on a corridor of network cc_sv among 1 trips "
+        "(0 outside network, 1 within region, 0 no corridor; demand.assign=county)"
     )
     assert not list(out.glob("*.parquet")) and not list(out.glob("*.png"))
 
@@ -152,8 +152,11 @@ def test_a_replica_file_without_trips_between_the_regions_writes_no_table(tmp_pa
         (["demand=replica", "demand.path=missing.csv"], "demand.path: file not found: missing.csv"),
         (["dispatch.min_load=5"], "uamdac: error: dispatch.min_load: must be in [1, cap=4], got 5"),
         (["demand.pc=0"], "uamdac: error: demand.pc: must be in (0, 1], got 0"),
-        (["corridor.corridors=[{name: A-B, a: A, b: B}]"],
-         "uamdac: error: corridor.corridors: trip-level demand feeds exactly one corridor"),
+        (["corridor.corridors=[{name: A-B, lanes: 2}]"],
+         "uamdac: error: corridor.corridors[0].name: no corridor 'A-B' in network cc_sv (CC-SV)"),
+        (["network=nope"],
+         "Could not find 'network/nope' (available: bay_area, cc_sv, pair)"),
+        (["network.path=nowhere"], "uamdac: error: network.path: no such folder: nowhere"),
     ],
 )  # fmt: skip
 def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, message):

@@ -55,10 +55,14 @@ def test_the_defaults_are_the_papers():
 def test_lane_keys_reach_every_corridor_of_the_set():
     from uamdac.corridors import build_corridors
 
-    config = typed_config(compose_cfg(["corridor=pair", "corridor.lanes=8", "corridor.tau=3"]))
-    first, second = build_corridors(config.corridor)
+    config = typed_config(compose_cfg(["network=pair", "corridor.lanes=8", "corridor.tau=3"]))
+    first, second = build_corridors(config)
     assert (first.lanes, first.tau, first.capacity) == (8, 3, 6)
-    assert (second.lanes, second.tau) == (4, 1)  # its own overrides win
+    assert (second.lanes, second.tau) == (4, 1)  # corridors.csv's own values win
+    named = typed_config(
+        compose_cfg(["network=pair", "corridor.corridors=[{name: TV-SF, lanes: 2}]"])
+    )
+    assert [c.lanes for c in build_corridors(named)] == [6, 2]  # an override by name wins
 
 
 @pytest.mark.parametrize(
@@ -108,9 +112,11 @@ def test_lane_keys_reach_every_corridor_of_the_set():
         (["dispatch.cruise_kmh=0"], r"^dispatch.cruise_kmh: must be > 0"),
         (["dispatch.processing_minutes=-5"], r"^dispatch.processing_minutes: must be >= 0"),
         (["demand.assign=zip"], r"^demand.assign: unknown rule 'zip'; choose from county, radius"),
-        (["demand.cc_counties=[6013]"], r"^demand.cc_counties: a county prefix is 5 digits"),
-        (["demand.sv_counties=[06013]"], r"^demand.sv_counties: \['06013'\] is also in cc_"),
-        (["demand.commuters=-1"], r"^demand.commuters: must be >= 0"),
+        (["demand.scale=0"], r"^demand.scale: must be > 0, got 0"),
+        (["corridor.corridors=[{name: XY}]"],
+         r"^corridor.corridors\[0\].name: no corridor 'XY' in network cc_sv \(CC-SV\)$"),
+        (["corridor.corridors=[{name: CC-SV, lanes: 0}]"],
+         r"^corridor.corridors\[0\].lanes: must be an integer >= 1, got 0$"),
         (["demand.detour_factor=0.5"], r"^demand.detour_factor: must be >= 1"),
         (["demand.drive_fixed_minutes=-2"], r"^demand.drive_fixed_minutes: must be >= 0"),
         (["demand=replica"], r"^demand.path: .*missing mandatory value"),

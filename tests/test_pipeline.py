@@ -99,7 +99,7 @@ def test_milp_never_above_a_flush_feasible_baseline(seed):
 
 def test_a_corridor_set_solves_each_corridor():
     # the profile day gives every corridor of the set its own demand
-    tables = run(typed_config(compose_cfg(["demand=profile", "corridor=pair"])))
+    tables = run(typed_config(compose_cfg(["demand=profile", "network=pair"])))
     metrics = metrics_of(tables)
     dyn = metrics[metrics["policy"] == "dynamic"].set_index("corridor")
     assert set(dyn.index) == {"CC-SV", "TV-SF"}

@@ -8,13 +8,15 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from uamdac.config import DispatchConfig, ReplicaDemandConfig, SyntheticDemandConfig
+from uamdac.config import DispatchConfig, NetworkConfig, ReplicaDemandConfig, SyntheticDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import replica, synthetic
 from uamdac.errors import DemandError
+from uamdac.network import load_network
 
 DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
 CC_SV = (Corridor(name="CC-SV", a="CC", b="SV", lanes=6, capacity=6, tau=2),)
+NETWORK = load_network(NetworkConfig())
 CONCORD, SAN_JOSE = (37.975, -122.03), (37.335, -121.89)
 
 OUT = "Out of Region"
@@ -106,7 +108,7 @@ def test_numeric_fips_and_datetime_starts_from_parquet(tmp_path):
 
 def test_keeps_the_trips_between_the_regions_inside_the_horizon(tmp_path):
     path = write(tmp_path, TRIPS)
-    demand = replica.load(config(path, pc=1.0), DispatchConfig(), DAY, CC_SV)
+    demand = replica.load(config(path, pc=1.0), DispatchConfig(), DAY, CC_SV, NETWORK)
     counts = demand.itinerary.counts
     assert (counts["trips_read"], counts["between_regions"]) == (6, 4)
     assert (counts["outside_horizon"], counts["addressable"]) == (1, 3)
@@ -116,10 +118,10 @@ def test_keeps_the_trips_between_the_regions_inside_the_horizon(tmp_path):
 
 
 def test_the_synthetic_day_round_trips_through_a_replica_file(tmp_path):
-    day = synthetic.generate_trips(SyntheticDemandConfig())
+    day = synthetic.generate_trips(SyntheticDemandConfig(), NETWORK)
     path = write(tmp_path, day.drop(columns="start_minute"))
-    again = replica.load(config(path), DispatchConfig(), DAY, CC_SV)
-    direct = synthetic.generate(SyntheticDemandConfig(), DispatchConfig(), DAY, CC_SV)
+    again = replica.load(config(path), DispatchConfig(), DAY, CC_SV, NETWORK)
+    direct = synthetic.generate(SyntheticDemandConfig(), DispatchConfig(), DAY, CC_SV, NETWORK)
     np.testing.assert_array_equal(again.F["CC-SV"], direct.F["CC-SV"])
     assert again.itinerary.counts == direct.itinerary.counts
 
@@ -146,29 +148,31 @@ def test_the_synthetic_day_round_trips_through_a_replica_file(tmp_path):
          r"row 2: origin_bgrp_lat must be a number, got 'north'"),
         (lambda t: t.assign(destination_bgrp=["06085-5001"] * 6),
          r"row 1: destination_bgrp must be a block-group FIPS code"),
-        (lambda t: t.iloc[[2]], r"no trip between the regions CC and SV among 1 trips"),
-        (lambda t: t.iloc[[4]], r"no trip between the regions CC and SV reaches a vertiport"),
+        (lambda t: t.iloc[[2]], r"no trip is on a corridor of network cc_sv among 1 trips"),
+        (lambda t: t.iloc[[4]], r"no trip on a corridor of network cc_sv reaches a vertiport"),
         (lambda t: t.iloc[:0], r"no rows"),
     ],
 )  # fmt: skip
 def test_bad_input_is_a_one_line_error_naming_the_file(tmp_path, change, message):
     path = write(tmp_path, change(TRIPS))
     with pytest.raises(DemandError, match=message) as err:
-        replica.load(config(path), DispatchConfig(), DAY, CC_SV)
+        replica.load(config(path), DispatchConfig(), DAY, CC_SV, NETWORK)
     assert str(path) in str(err.value) and "\n" not in str(err.value)
 
 
 def test_the_radius_rule_needs_no_block_groups(tmp_path):
     path = write(tmp_path, TRIPS.drop(columns=["origin_bgrp", "destination_bgrp"]))
-    demand = replica.load(config(path, assign="radius", pc=1.0), DispatchConfig(), DAY, CC_SV)
+    demand = replica.load(
+        config(path, assign="radius", pc=1.0), DispatchConfig(), DAY, CC_SV, NETWORK
+    )
     # a4 comes from outside the study area; by radius a3 stays within CC
     assert demand.itinerary.counts["between_regions"] == 4
 
 
 def test_missing_and_unreadable_files(tmp_path):
     with pytest.raises(DemandError, match=r"^demand\.path: file not found"):
-        replica.load(config(tmp_path / "none.csv"), DispatchConfig(), DAY, CC_SV)
+        replica.load(config(tmp_path / "none.csv"), DispatchConfig(), DAY, CC_SV, NETWORK)
     broken = tmp_path / "broken.parquet"
     broken.write_bytes(b"PAR1 but not really")
     with pytest.raises(DemandError, match=r"^demand\.path: cannot read"):
-        replica.load(config(broken), DispatchConfig(), DAY, CC_SV)
+        replica.load(config(broken), DispatchConfig(), DAY, CC_SV, NETWORK)

@@ -27,7 +27,7 @@ def test_auto_is_the_default_solver():
 
 def test_auto_picks_highs_above_the_bound_and_dp_within_it():
     # CC-SV: L=6, tau=2 -> 2,352 transitions; TV-SF: L=4, tau=1 -> 15 x 15 = 225
-    tables = run(typed_config(compose_cfg(["corridor=pair", "solver.max_transitions=1000"])))
+    tables = run(typed_config(compose_cfg(["network=pair", "solver.max_transitions=1000"])))
     metrics = tables.metrics[tables.metrics["mode"] == "as_scheduled"]
     dyn = metrics[metrics["policy"] == "dynamic"].set_index("corridor")
     assert dyn.loc["CC-SV", "solver"] == "highs"

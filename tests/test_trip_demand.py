@@ -1,5 +1,5 @@
 """Trip-level demand: the capture filter, the seeded synthetic weekday, region assignment and
-what a corridor set other than CC-SV gets."""
+what the corridors of a network get."""
 
 from __future__ import annotations
 
@@ -7,15 +7,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from uamdac.config import DispatchConfig, SyntheticDemandConfig
+from uamdac.config import DispatchConfig, NetworkConfig, SyntheticDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import geography, synthetic
 from uamdac.demand.capture import select, uam_minutes
 from uamdac.demand.trips import trip_ends
-from uamdac.errors import ConfigError
+from uamdac.network import load_network
 
 DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
 CC_SV = Corridor(name="CC-SV", a="CC", b="SV", lanes=6, capacity=6, tau=2)
+NETWORK = load_network(NetworkConfig())
 REPLICA_COLUMNS = [
     "activity_id", "person_id", "mode", "travel_purpose", "start_time", "duration_minutes",
     "distance_miles", "origin_bgrp", "origin_bgrp_lat", "origin_bgrp_lng", "destination_bgrp",
@@ -48,28 +49,31 @@ def test_uam_legs_follow_the_flight_model():
 
 
 def test_the_network_is_the_papers():
-    regions = [v.region for v in geography.VERTIPORTS]
+    regions = [v.region for v in NETWORK.vertiports]
     assert regions.count("CC") == 10 and regions.count("SV") == 8
     # every vertiport is within 30 km of its cluster's corridor end
-    assert geography.offset_km().max() < 30
-    zones = geography.zones()
+    assert geography.offset_km(NETWORK).max() < 30
+    zones = geography.zones(NETWORK)
     assert zones["bgrp"].str.len().eq(12).all() and zones["bgrp"].is_unique
     assert zones.groupby("region")["weight"].sum().round(9).eq(1).all()
 
 
 def test_the_synthetic_day_is_seeded_and_has_replicas_columns():
-    first = synthetic.generate_trips(SyntheticDemandConfig())
-    pd.testing.assert_frame_equal(first, synthetic.generate_trips(SyntheticDemandConfig()))
-    other = synthetic.generate_trips(SyntheticDemandConfig(seed=2))
+    first = synthetic.generate_trips(SyntheticDemandConfig(), NETWORK)
+    again = synthetic.generate_trips(SyntheticDemandConfig(), NETWORK)
+    pd.testing.assert_frame_equal(first, again)
+    other = synthetic.generate_trips(SyntheticDemandConfig(seed=2), NETWORK)
     assert not first["duration_minutes"].equals(other["duration_minutes"])
     assert set(REPLICA_COLUMNS) <= set(first.columns)
-    config = SyntheticDemandConfig()
-    assert len(first) == 2 * (config.commuters + config.reverse_commuters) + config.other_trips
+    flows = NETWORK.flows
+    assert len(first) == 2 * flows["commuters"].sum() + flows["other_trips"].sum() == 42900
+    doubled = synthetic.generate_trips(SyntheticDemandConfig(scale=2), NETWORK)
+    assert len(doubled) == 2 * len(first)
     assert first["start_time"].iloc[0].endswith(" America/Los_Angeles")
 
 
 def test_the_synthetic_day_is_commute_shaped():
-    trips = synthetic.generate_trips(SyntheticDemandConfig())
+    trips = synthetic.generate_trips(SyntheticDemandConfig(), NETWORK)
     hour = trips["start_minute"] / 60
     to_sv = trips["destination_bgrp"].str.startswith("06085")
     work = trips[(trips["travel_purpose"] == "WORK") & to_sv]
@@ -91,28 +95,30 @@ def test_region_assignment_by_county_or_by_radius():
     lat = np.array([37.978, 37.335, 37.702, 36.6])  # Concord, San Jose, Dublin, Monterey
     lng = np.array([-122.031, -121.891, -121.936, -121.9])
     bgrp = pd.Series(["060133200001", "060855001001", "060014001001", pd.NA], dtype="string")
-    region, port, km = trip_ends(bgrp, lat, lng, SyntheticDemandConfig())
+    region, port, km = trip_ends(bgrp, lat, lng, SyntheticDemandConfig(), NETWORK)
     assert list(region) == ["CC", "SV", "", ""]
-    assert geography.VERTIPORT_NAMES[port[0]] == "Concord" and km[0] < 0.1
-    assert geography.VERTIPORT_NAMES[port[1]] == "Downtown San Jose" and port[3] == -1
-    region, _, _ = trip_ends(bgrp, lat, lng, SyntheticDemandConfig(assign="radius", radius_km=12))
+    assert NETWORK.port_names[port[0]] == "Concord" and km[0] < 0.1
+    assert NETWORK.port_names[port[1]] == "Downtown San Jose" and port[3] == -1
+    radius = SyntheticDemandConfig(assign="radius", radius_km=12)
+    region, _, _ = trip_ends(bgrp, lat, lng, radius, NETWORK)
     assert list(region) == ["CC", "SV", "CC", ""]  # Dublin (Alameda) is 9 km from San Ramon
 
 
-def generate(corridors, **dispatch):
-    return synthetic.generate(SyntheticDemandConfig(), DispatchConfig(**dispatch), DAY, corridors)
+def generate(corridors, network=NETWORK, **dispatch):
+    return synthetic.generate(
+        SyntheticDemandConfig(), DispatchConfig(**dispatch), DAY, corridors, network
+    )
 
 
-def test_only_the_cc_sv_corridor_of_a_set_gets_trip_demand():
+def test_a_corridor_without_flows_gets_no_trip_demand_and_the_others_are_unchanged():
     alone = generate((CC_SV,))
+    pair = load_network(NetworkConfig(name="pair"))
     other = Corridor(name="TV-SF", a="TV", b="SF", lanes=4, capacity=6, tau=1)
-    both = generate((CC_SV, other))
+    both = generate((CC_SV, other), pair)
     np.testing.assert_array_equal(both.F["CC-SV"], alone.F["CC-SV"])
     assert both.F["TV-SF"].sum() == 0
     flipped = generate((Corridor(name="SV-CC", a="SV", b="CC", lanes=6, capacity=6, tau=2),))
     np.testing.assert_array_equal(flipped.F["SV-CC"], alone.F["CC-SV"][::-1])
-    with pytest.raises(ConfigError, match=r"^corridor.corridors: trip-level demand feeds exactly"):
-        generate((other,))
 
 
 def test_f_counts_the_flights_by_entry_slot():

@@ -69,8 +69,9 @@ def produce(
     written = write_tables(tables, outdir, trip_tables=trips)
     if figures:
         from uamdac import plots
+        from uamdac.network import load_network
 
-        written += plots.write_run_figures(tables, outdir)
+        written += plots.write_run_figures(tables, outdir, load_network(config.network))
     return tables, written
 
 

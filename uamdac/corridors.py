@@ -1,4 +1,5 @@
-"""The run's fixed geometry: the horizon's slots and the corridor set E.
+"""The run's fixed geometry: the horizon's slots and the corridor set E, built from the
+network's corridors.csv (:mod:`uamdac.network`).
 
 Every stage receives these small frozen objects instead of the raw config. Directions are
 indexed 0 (a→b, the paper's i→j) and 1 (b→a, j→i) in every array of shape ``(2, T)``.
@@ -6,11 +7,15 @@ indexed 0 (a→b, the paper's i→j) and 1 (b→a, j→i) in every array of shap
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from uamdac.config import Config, CorridorConfig, HorizonConfig, parse_clock
+from uamdac.config import Config, HorizonConfig, parse_clock
+from uamdac.config.corridor import LANE_KEYS, check_lanes
+from uamdac.errors import ConfigError
+from uamdac.network import Network, haversine_km, load_network
 
 
 @dataclass(frozen=True)
@@ -58,6 +63,10 @@ class Corridor:
     lanes: int
     capacity: int
     tau: int
+    transit_slots: int = 1
+    """δ_e: slots from a flight's entry at one end of the corridor to its arrival at the other.
+    From corridors.csv, else ceil(great-circle km between the two regions' vertiport centroids
+    / ``dispatch.cruise_kmh`` in slots), at least 1 (:func:`build_corridors`)."""
     y0: tuple[int, int] = (0, 0)
     history: tuple[int, ...] = ()
 
@@ -74,19 +83,61 @@ class Corridor:
         return np.concatenate([np.zeros(width - recent.size, int), recent])
 
 
-def build_corridors(corridor: CorridorConfig) -> tuple[Corridor, ...]:
-    """The corridor set E with every per-corridor override applied."""
+def transit_slots(network: Network, a: str, b: str, cruise_kmh: float, slot_minutes: int) -> int:
+    """The default δ_e: the flight between the two regions' vertiport centroids (the corridor's
+    ends) at cruise speed, in whole slots rounded up, at least 1."""
+    (lat_a, lon_a), (lat_b, lon_b) = network.centroid(a), network.centroid(b)
+    minutes = 60.0 * float(haversine_km(lat_a, lon_a, lat_b, lon_b)) / cruise_kmh
+    return max(1, math.ceil(minutes / slot_minutes - 1e-9))
+
+
+def build_corridors(config: Config) -> tuple[Corridor, ...]:
+    """The corridor set E: one corridor per row of the network's corridors.csv, each lane
+    parameter taken from ``corridor.corridors`` (an override by name), else the table's cell,
+    else the shared ``corridor.*`` value; every resolved value is checked, the error naming
+    where it came from."""
+    network = load_network(config.network)
+    shared = config.corridor
+    overrides = {spec.name: (n, spec) for n, spec in enumerate(shared.corridors)}
+    names = [link.corridor for link in network.corridors]
+    for name, (n, _) in overrides.items():
+        if name not in names:
+            raise ConfigError(
+                f"corridor.corridors[{n}].name: no corridor {name!r} in network "
+                f"{network.name} ({', '.join(names)})"
+            )
+    table = network.folder / "corridors.csv"
+    slot_minutes = config.horizon.slot_minutes
     out = []
-    for n, spec in enumerate(corridor.corridors):
-        value = {name: corridor.resolved(n, name)[0] for name in ("lanes", "capacity", "tau")}
+    for row, link in enumerate(network.corridors, 1):
+        n, spec = overrides.get(link.corridor, (None, None))
+        values = {}
+        for key in LANE_KEYS:
+            own = getattr(spec, key) if spec is not None else None
+            cell = getattr(link, key, None)
+            if own is not None:
+                values[key] = (own, f"corridor.corridors[{n}].{key}")
+            elif cell is not None:
+                values[key] = (cell, f"{table} row {row}: {key}")
+            else:
+                values[key] = (getattr(shared, key), f"corridor.{key}")
+        check_lanes(values, config.slots)
+        transit = link.transit_slots
+        if transit is None:
+            transit = transit_slots(
+                network, link.a, link.b, config.dispatch.cruise_kmh, slot_minutes
+            )
         out.append(
             Corridor(
-                name=spec.name,
-                a=spec.a,
-                b=spec.b,
-                y0=tuple(int(x) for x in corridor.resolved(n, "y0")[0]),
-                history=tuple(int(x) for x in corridor.resolved(n, "history")[0]),
-                **value,
+                name=link.corridor,
+                a=link.a,
+                b=link.b,
+                lanes=int(values["lanes"][0]),
+                capacity=int(values["capacity"][0]),
+                tau=int(values["tau"][0]),
+                transit_slots=int(transit),
+                y0=tuple(int(x) for x in values["y0"][0]),
+                history=tuple(int(x) for x in values["history"][0]),
             )
         )
     return tuple(out)
@@ -94,4 +145,4 @@ def build_corridors(corridor: CorridorConfig) -> tuple[Corridor, ...]:
 
 def setup(config: Config) -> tuple[Horizon, tuple[Corridor, ...]]:
     """The horizon and the corridor set of a validated config."""
-    return Horizon.from_config(config.horizon), build_corridors(config.corridor)
+    return Horizon.from_config(config.horizon), build_corridors(config)

@@ -19,3 +19,7 @@ class SolveError(UamdacError):
 
 class SweepFailed(UamdacError):
     """Some runs of a sweep failed (the others finished and are in results.parquet)."""
+
+
+class NetworkError(UamdacError):
+    """A network table that cannot be read or fails a check (the message names file and row)."""

@@ -53,14 +53,38 @@ def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFr
     return joined[["mode", "policy", "flight_id", "rejected"]]
 
 
+def passenger_metrics(
+    captured: np.ndarray,
+    positive: np.ndarray,
+    outcome: np.ndarray,
+    drive: np.ndarray,
+    minutes: np.ndarray,
+) -> dict[str, float | int]:
+    """The passenger metrics of a set of addressable trips (one corridor's, or the network's)."""
+    return {
+        "addressable_trips": int(captured.size),
+        "positive_advantage_trips": int(positive.sum()),
+        "passengers_captured": int(captured.sum()),
+        "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
+        "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
+        "passengers_served": int((outcome == SERVED).sum()),
+        "person_hours_saved": float((drive - minutes).sum() / 60.0),
+        "mean_door_to_door_minutes": mean(minutes[captured]),
+        "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
+        "mean_door_to_door_minutes_all_trips": mean(minutes),
+        "mean_door_to_door_minutes_all_trips_no_uam": mean(drive),
+    }
+
+
 def passenger_outcomes(
     itinerary: Itinerary,
     schedule: pd.DataFrame,
     horizon: Horizon,
     dispatch: DispatchConfig,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """The ``passengers.parquet`` table (one row per evaluation mode × policy × addressable
-    trip) and the passenger metrics (one row per mode × policy, with the itinerary's corridor)."""
+    trip), the passenger metrics per mode × policy × corridor (every corridor of the network,
+    fed or not) and the network's totals per mode × policy."""
     trips, boarding = itinerary.trips, itinerary.passengers
     n = len(trips)
     captured = trips["captured"].to_numpy(bool)
@@ -81,9 +105,12 @@ def passenger_outcomes(
     dispatch_reason[who] = boarding["spill_reason"].to_numpy()
 
     direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
+    corridor = trips["corridor"].to_numpy()
+    positive = (trips["advantage_minutes"] > 0).to_numpy()
+    on = {name: corridor == name for name in itinerary.corridors}
 
     rejections = rejected_flights(itinerary.flights, schedule)
-    frames, rows = [], []
+    frames, rows, totals = [], [], []
     for mode, policy in schedule[["mode", "policy"]].drop_duplicates().itertuples(index=False):
         mine = rejections[(rejections["mode"] == mode) & (rejections["policy"] == policy)]
         rejected = np.zeros(len(itinerary.flights) + 1, bool)  # index -1: no flight
@@ -106,6 +133,7 @@ def passenger_outcomes(
                     "policy": policy,
                     "passenger_id": trips["passenger_id"].to_numpy(),
                     "captured": captured,
+                    "corridor": corridor,
                     "direction": direction,
                     "origin_vertiport": trips["origin_vertiport"].to_numpy(),
                     "destination_vertiport": trips["destination_vertiport"].to_numpy(),
@@ -118,29 +146,21 @@ def passenger_outcomes(
                 }
             )
         )
-        rows.append(
-            {
-                "mode": mode,
-                "policy": policy,
-                "corridor": itinerary.corridor,
-                "addressable_trips": n,
-                "positive_advantage_trips": itinerary.counts["positive_advantage"],
-                "passengers_captured": int(captured.sum()),
-                "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
-                "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
-                "passengers_served": int((outcome == SERVED).sum()),
-                "person_hours_saved": float((drive - minutes).sum() / 60.0),
-                "mean_door_to_door_minutes": mean(minutes[captured]),
-                "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
-                "mean_door_to_door_minutes_all_trips": float(minutes.mean()),
-                "mean_door_to_door_minutes_all_trips_no_uam": float(drive.mean()),
-            }
-        )
+        key = {"mode": mode, "policy": policy}
+        for name, mine in on.items():
+            rows.append(
+                key
+                | {"corridor": name}
+                | passenger_metrics(
+                    captured[mine], positive[mine], outcome[mine], drive[mine], minutes[mine]
+                )
+            )
+        totals.append(key | passenger_metrics(captured, positive, outcome, drive, minutes))
     table = pd.concat(frames, ignore_index=True)
     for column in ("arrival_slot", "flight_id"):  # -1: none
         table[column] = table[column].astype("Int64").mask(table[column] < 0)
     table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table, pd.DataFrame(rows)
+    return table, pd.DataFrame(rows), pd.DataFrame(totals)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:

@@ -88,8 +88,8 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "dispatch", "corridor", "policy", "forecast", "solver", "evaluate",
-                  "horizon"):  # fmt: skip
+    for group in ("network", "demand", "dispatch", "corridor", "policy", "forecast", "solver",
+                  "evaluate", "horizon"):  # fmt: skip
         walk(group, getattr(config, group))
     return flat
 
@@ -118,10 +118,12 @@ def run(
     metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
     by_name = {c.name: c for c in corridors}
-    for column in ("lanes", "capacity", "tau"):
+    for column in ("transit_slots", "tau", "capacity", "lanes"):
         metrics.insert(
             3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
         )
+    for column, end in (("region_b", "b"), ("region_a", "a")):  # the corridor's two regions
+        metrics.insert(3, column, metrics["corridor"].map(lambda n, e=end: getattr(by_name[n], e)))
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
     rows = [solves.get((p, e)) for p, e in zip(metrics["policy"], metrics["corridor"], strict=True)]
     metrics["solver"] = [r.solver if r else "none" for r in rows]
@@ -137,10 +139,10 @@ def run(
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
     extra = dict(demand.tables)
     if demand.itinerary is not None:
-        extra["passengers"], per_policy = passenger_outcomes(
+        extra["passengers"], per_corridor, network_totals = passenger_outcomes(
             demand.itinerary, schedule, horizon, config.dispatch
         )
-        metrics = metrics.merge(per_policy, on=["mode", "policy", "corridor"], how="left")
+        metrics = metrics.merge(per_corridor, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
@@ -155,9 +157,7 @@ def run(
     )
     summary = summary.merge(seconds, on="policy", how="left")
     if demand.itinerary is not None:
-        summary = summary.merge(
-            per_policy.drop(columns="corridor"), on=["mode", "policy"], how="left"
-        )
+        summary = summary.merge(network_totals, on=["mode", "policy"], how="left")
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
     return Tables(

@@ -36,6 +36,7 @@ from uamdac.config.forecast import (
     ProfileForecastConfig,
 )
 from uamdac.config.horizon import HorizonConfig
+from uamdac.config.network import BUNDLED_NETWORKS, NetworkConfig
 from uamdac.config.policy import (
     POLICY_NAMES,
     BlockConfig,
@@ -48,6 +49,7 @@ from uamdac.errors import ConfigError
 
 __all__ = [
     "ASSIGN_RULES",
+    "BUNDLED_NETWORKS",
     "EVALUATION_MODES",
     "POLICY_NAMES",
     "AutoConfig",
@@ -62,6 +64,7 @@ __all__ = [
     "FixedAsymmetricConfig",
     "HighsConfig",
     "HorizonConfig",
+    "NetworkConfig",
     "NoisyForecastConfig",
     "OracleForecastConfig",
     "ParallelSolveConfig",
@@ -85,6 +88,7 @@ __all__ = [
 class Config:
     """The composed configuration of one run."""
 
+    network: NetworkConfig = MISSING
     demand: Any = MISSING
     dispatch: DispatchConfig = MISSING
     corridor: CorridorConfig = MISSING
@@ -103,17 +107,18 @@ class Config:
 
     def validate(self) -> None:
         """Check every range a type cannot express; raise :class:`ConfigError` on the first."""
+        from uamdac.corridors import build_corridors  # reads the network's tables
+
         self.horizon.validate()
+        self.network.validate()
         self.demand.validate()
         self.dispatch.validate()
         self.corridor.validate(self.slots)
+        corridors = build_corridors(self)
         self.policy.validate()
         if "fixed_asymmetric" in self.policy.names:
-            lanes = [
-                self.corridor.resolved(n, "lanes")[0] for n in range(len(self.corridor.corridors))
-            ]
             self.policy.fixed_asymmetric.validate(
-                self.horizon, lanes, key="policy.fixed_asymmetric"
+                self.horizon, [c.lanes for c in corridors], key="policy.fixed_asymmetric"
             )
         self.forecast.validate()
         if isinstance(self.forecast, ProfileForecastConfig) and self.forecast.path is None:
@@ -142,6 +147,8 @@ def register_configs() -> None:
     """Store every schema and group option in Hydra's ConfigStore (idempotent)."""
     cs = ConfigStore.instance()
     cs.store(name="uamdac_schema", node=Config)
+    for name in BUNDLED_NETWORKS:
+        cs.store(group="network", name=name, node=NetworkConfig(name=name))
     cs.store(group="demand", name="profile", node=ProfileDemandConfig)
     cs.store(group="demand", name="series", node=SeriesDemandConfig)
     cs.store(group="demand", name="synthetic", node=SyntheticDemandConfig)

@@ -1,22 +1,22 @@
-"""``corridor``: the corridor set E and the lane parameters its corridors share."""
+"""``corridor``: the lane parameters of the network's corridors (defaults and overrides)."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
 
+from omegaconf import MISSING
+
 from uamdac.config.checks import require
 
 
 @dataclass
 class CorridorSpec:
-    """One corridor of the set; unset (null) fields take the ``corridor.*`` value."""
+    """Per-corridor overrides of one corridor of the network, found by its name in
+    corridors.csv; unset (null) fields keep the table's value, else the ``corridor.*`` one."""
 
-    name: str = "CC-SV"
-    a: str = "CC"
-    """Endpoint i. The a→b direction is 'forward' (for CC-SV: SV-bound)."""
-    b: str = "SV"
-    """Endpoint j. The b→a direction is 'reverse' (for CC-SV: CC-bound)."""
+    name: str = MISSING
+    """The corridor's id in the network's corridors.csv (e.g. ``CC-SV``)."""
     lanes: int | None = None
     capacity: int | None = None
     tau: int | None = None
@@ -26,7 +26,8 @@ class CorridorSpec:
 
 @dataclass
 class CorridorConfig:
-    """The corridor set E and the lane parameters every corridor shares unless overridden."""
+    """The lane parameters every corridor of the network takes unless corridors.csv or an
+    override in ``corridors`` gives its own."""
 
     lanes: int = 6
     """L: physical lanes shared by both directions of a corridor."""
@@ -39,47 +40,45 @@ class CorridorConfig:
     history: list[int] = field(default_factory=list)
     """Lanes deactivated (both directions summed) in the slots just before the horizon, most
     recent last; only the last tau-1 entries can matter to constraint (2)."""
-    corridors: list[CorridorSpec] = field(default_factory=lambda: [CorridorSpec()])
-
-    def resolved(self, n: int, name: str, key: str = "corridor") -> tuple[Any, str]:
-        """Corridor ``n``'s value of ``name`` (its own override, else the shared value) and the
-        key a user would set it under."""
-        own = getattr(self.corridors[n], name)
-        if own is None:
-            return getattr(self, name), f"{key}.{name}"
-        return own, f"{key}.corridors[{n}].{name}"
+    corridors: list[CorridorSpec] = field(default_factory=list)
+    """Overrides for named corridors of the network (the rest take the table, then the
+    values above)."""
 
     def validate(self, slots: int, key: str = "corridor") -> None:
-        require(len(self.corridors) >= 1, f"{key}.corridors", "needs at least one corridor")
+        """The shared values as one corridor would take them, and the overrides' names (the
+        network's corridors are checked with their own values in ``build_corridors``)."""
         names = [spec.name for spec in self.corridors]
         require(len(set(names)) == len(names), f"{key}.corridors", f"duplicate names {names}")
-        for n, spec in enumerate(self.corridors):
-            require(
-                spec.a != spec.b,
-                f"{key}.corridors[{n}].b",
-                f"endpoints must differ, both are {spec.a!r}",
-            )
-            lanes, lanes_key = self.resolved(n, "lanes", key)
-            require(lanes >= 1, lanes_key, f"must be an integer >= 1, got {lanes}")
-            capacity, capacity_key = self.resolved(n, "capacity", key)
-            require(capacity >= 1, capacity_key, f"must be an integer >= 1 (K > 0), got {capacity}")
-            tau, tau_key = self.resolved(n, "tau", key)
-            require(
-                0 <= tau < slots, tau_key, f"must be in [0, {slots - 1}] (T={slots}), got {tau}"
-            )
-            y0, y0_key = self.resolved(n, "y0", key)
-            require(len(y0) == 2, y0_key, f"needs two entries [a->b, b->a], got {list(y0)}")
-            require(min(y0) >= 0, y0_key, f"lanes must be >= 0, got {list(y0)}")
-            require(sum(y0) <= lanes, y0_key, f"{list(y0)} puts more than L={lanes} lanes in use")
-            history, history_key = self.resolved(n, "history", key)
-            require(
-                all(0 <= h <= lanes for h in history),
-                history_key,
-                f"entries must be in [0, L={lanes}], got {list(history)}",
-            )
-            flushing = list(history)[max(0, len(history) - tau + 1) :] if tau > 1 else []
-            require(
-                sum(y0) + sum(flushing) <= lanes,
-                history_key,
-                f"y0 {list(y0)} plus lanes still flushing {flushing} exceed L={lanes}",
-            )
+        shared = {name: (getattr(self, name), f"{key}.{name}") for name in LANE_KEYS}
+        check_lanes(shared, slots)
+
+
+LANE_KEYS = ("lanes", "capacity", "tau", "y0", "history")
+"""The lane parameters of a corridor, each resolved override → table → ``corridor.*``."""
+
+
+def check_lanes(values: dict[str, tuple[Any, str]], slots: int) -> None:
+    """One corridor's resolved lane parameters, each given with the key (or file and row) it
+    came from, which the error names."""
+    lanes, lanes_key = values["lanes"]
+    require(lanes >= 1, lanes_key, f"must be an integer >= 1, got {lanes}")
+    capacity, capacity_key = values["capacity"]
+    require(capacity >= 1, capacity_key, f"must be an integer >= 1 (K > 0), got {capacity}")
+    tau, tau_key = values["tau"]
+    require(0 <= tau < slots, tau_key, f"must be in [0, {slots - 1}] (T={slots}), got {tau}")
+    y0, y0_key = values["y0"]
+    require(len(y0) == 2, y0_key, f"needs two entries [a->b, b->a], got {list(y0)}")
+    require(min(y0) >= 0, y0_key, f"lanes must be >= 0, got {list(y0)}")
+    require(sum(y0) <= lanes, y0_key, f"{list(y0)} puts more than L={lanes} lanes in use")
+    history, history_key = values["history"]
+    require(
+        all(0 <= h <= lanes for h in history),
+        history_key,
+        f"entries must be in [0, L={lanes}], got {list(history)}",
+    )
+    flushing = list(history)[max(0, len(history) - tau + 1) :] if tau > 1 else []
+    require(
+        sum(y0) + sum(flushing) <= lanes,
+        history_key,
+        f"y0 {list(y0)} plus lanes still flushing {flushing} exceed L={lanes}",
+    )

@@ -103,19 +103,15 @@ ASSIGN_RULES = ("county", "radius")
 @dataclass
 class TripDemandConfig:
     """What the trip-level sources (``synthetic``, ``replica``) share: the market capture rate
-    and how trip ends are assigned to the two vertiport regions (CC, SV) of the network."""
+    and how trip ends are assigned to the regions of the network (``network``)."""
 
     pc: float = 0.3
     """p_c: the fraction of addressable trips captured by UAM, taken as the top p_c by
     travel-time advantage (never a trip with advantage <= 0)."""
     assign: str = "county"
     """How a trip end is put in a region: ``county`` (its block group's 5-digit state+county
-    FIPS prefix is in cc_counties or sv_counties) or ``radius`` (its nearest vertiport is
-    within radius_km). Either way it then uses the nearest vertiport of that region."""
-    cc_counties: list[str] = field(default_factory=lambda: ["06013"])
-    """County FIPS prefixes (state + county, 5 digits) of the Contra Costa region."""
-    sv_counties: list[str] = field(default_factory=lambda: ["06085"])
-    """County FIPS prefixes (state + county, 5 digits) of the Silicon Valley region."""
+    FIPS prefix is in the region's counties, regions.csv) or ``radius`` (its nearest vertiport
+    is within radius_km). Either way it then uses the nearest vertiport of that region."""
     radius_km: float = 10.0
     """With assign=radius: the great-circle distance within which a trip end belongs to the
     region of its nearest vertiport."""
@@ -127,27 +123,17 @@ class TripDemandConfig:
             f"{key}.assign",
             f"unknown rule {self.assign!r}; choose from {', '.join(ASSIGN_RULES)}",
         )
-        for side in ("cc_counties", "sv_counties"):
-            prefixes = getattr(self, side)
-            require(len(prefixes) >= 1, f"{key}.{side}", "needs at least one county prefix")
-            for prefix in prefixes:
-                require(
-                    len(str(prefix)) == 5 and str(prefix).isdigit(),
-                    f"{key}.{side}",
-                    f"a county prefix is 5 digits (state + county FIPS), got {prefix!r}",
-                )
-        overlap = set(self.cc_counties) & set(self.sv_counties)
-        require(not overlap, f"{key}.sv_counties", f"{sorted(overlap)} is also in cc_counties")
         require(self.radius_km > 0, f"{key}.radius_km", f"must be > 0, got {self.radius_km}")
 
 
 @dataclass
 class SyntheticDemandConfig(TripDemandConfig):
-    """``demand=synthetic``: a seeded weekday of disaggregate trips between Contra Costa and
-    Silicon Valley, with the columns of a Replica trip table (the embedded default).
+    """``demand=synthetic``: a seeded weekday of disaggregate trips between the regions of the
+    network, with the columns of a Replica trip table (the embedded default).
 
-    Commuters make a morning trip to work and an afternoon return; reverse commuters do the
-    same the other way; other trips are spread thinly over the day. Drive times are a fixed
+    The network's flows.csv gives the volumes: per (origin, destination) region pair, the
+    commuters (a morning trip to work and an afternoon return) and the other trips, spread
+    thinly over the day. Drive times are a fixed
     part plus free-flow road time, times a congestion factor that peaks with each direction's
     commute and a trip-to-trip spread. The defaults are calibrated to the paper's case study
     at p_c = 0.3, L = 6 (README).
@@ -156,13 +142,9 @@ class SyntheticDemandConfig(TripDemandConfig):
     source: ClassVar[str] = "synthetic"
     seed: int = 1
     """Seed of the day's trips (the vertiport and zone layout is fixed)."""
-    commuters: int = 6000
-    """People living in CC and working in SV (two trips each)."""
-    reverse_commuters: int = 1200
-    """People living in SV and working in CC (two trips each)."""
-    other_trips: int = 28500
-    """One-way non-commute trips between the regions (business, school, personal), either
-    direction, through the day."""
+    scale: float = 1.0
+    """Multiplies every count of the network's flows.csv (commuters and other trips, each
+    rounded to a whole number): 2 doubles the day's trips."""
     detour_factor: float = 1.3
     """Road kilometres per great-circle kilometre."""
     free_flow_kmh: float = 115.0
@@ -183,14 +165,7 @@ class SyntheticDemandConfig(TripDemandConfig):
 
     def validate(self, key: str = "demand") -> None:
         super().validate(key)
-        for name in ("commuters", "reverse_commuters", "other_trips"):
-            value = getattr(self, name)
-            require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
-        require(
-            self.commuters + self.reverse_commuters + self.other_trips > 0,
-            f"{key}.commuters",
-            "the day needs at least one trip",
-        )
+        require(self.scale > 0, f"{key}.scale", f"must be > 0, got {self.scale}")
         require(
             self.detour_factor >= 1,
             f"{key}.detour_factor",
@@ -209,7 +184,8 @@ class ReplicaDemandConfig(TripDemandConfig):
     """``demand=replica``: a Replica trip export (CSV or parquet), one row per trip.
 
     Reads start_time, duration_minutes, origin_bgrp / destination_bgrp and their _lat / _lng
-    (or the Studio aliases, README); trips not between the two regions are dropped and counted.
+    (or the Studio aliases, README); trips not on a corridor of the network are dropped and
+    counted per reason.
     """
 
     source: ClassVar[str] = "replica"

@@ -17,6 +17,7 @@ import pandas as pd
 from uamdac.config import Config, DispatchConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.errors import ConfigError
+from uamdac.network import Network, load_network
 
 
 @dataclass(frozen=True)
@@ -24,11 +25,12 @@ class Itinerary:
     """Trip-level demand behind F: who was captured, who flew on which flight, which slot
     each flight enters the corridor in (:mod:`uamdac.demand.trips`)."""
 
-    corridor: str
-    """The corridor the trips feed (the one joining CC and SV)."""
+    corridors: tuple[str, ...]
+    """The network's corridors, each fed by the trips between its two regions."""
     trips: pd.DataFrame
-    """One row per addressable trip, ``passenger_id`` = row: the trip's columns, its regions
-    and vertiports, its UAM legs and advantage in minutes, its capture rank and flag."""
+    """One row per addressable trip, ``passenger_id`` = row: the trip's columns, its regions,
+    corridor and vertiports, its UAM legs and advantage in minutes, its capture rank and
+    flag."""
     passengers: pd.DataFrame
     """One row per captured passenger: passenger_id, arrival_minute, arrival_slot,
     leave_slot, flight_id (-1 unless boarded), spill_reason ('' when boarded, else 'wait'
@@ -37,8 +39,8 @@ class Itinerary:
     """One row per flight: flight_id, corridor, direction (its label, e.g. ``CC->SV``),
     origin and destination vertiport, dispatch_slot, entry_minute, entry_slot, passengers."""
     counts: dict[str, int]
-    """trips_read, between_regions, outside_horizon, addressable, positive_advantage,
-    captured."""
+    """trips_read, outside_network, within_region, no_corridor, between_regions (on a
+    corridor), outside_horizon, addressable, positive_advantage, captured."""
 
 
 @dataclass(frozen=True)
@@ -73,18 +75,23 @@ class AirspaceDemand:
 
 
 def generate_demand(
-    demand: Any, dispatch: DispatchConfig, horizon: Horizon, corridors: tuple[Corridor, ...]
+    demand: Any,
+    dispatch: DispatchConfig,
+    horizon: Horizon,
+    corridors: tuple[Corridor, ...],
+    network: Network,
 ) -> AirspaceDemand:
-    """F (and the trip-level itinerary) from the demand and dispatch configs alone: a pure
-    function of its arguments, so a sweep can memoise it across runs that differ only in
-    corridor lanes, policies or weights. ``profile`` and ``series`` ignore ``dispatch``."""
+    """F (and the trip-level itinerary) from the demand and dispatch configs and the network
+    alone: a pure function of its arguments, so a sweep can memoise it across runs that differ
+    only in corridor lanes, policies or weights. ``profile`` and ``series`` ignore
+    ``dispatch`` and use only the network's corridors."""
     from uamdac.demand import profile, replica, series, synthetic
 
     sources = {
         "profile": lambda: profile.generate(demand, horizon, corridors),
         "series": lambda: series.load(demand, horizon, corridors),
-        "synthetic": lambda: synthetic.generate(demand, dispatch, horizon, corridors),
-        "replica": lambda: replica.load(demand, dispatch, horizon, corridors),
+        "synthetic": lambda: synthetic.generate(demand, dispatch, horizon, corridors, network),
+        "replica": lambda: replica.load(demand, dispatch, horizon, corridors, network),
     }
     source = type(demand).source
     if source not in sources:
@@ -95,5 +102,7 @@ def generate_demand(
 def load_demand(
     config: Config, horizon: Horizon, corridors: tuple[Corridor, ...]
 ) -> AirspaceDemand:
-    """The demand of a run: :func:`generate_demand` on the run's demand and dispatch groups."""
-    return generate_demand(config.demand, config.dispatch, horizon, corridors)
+    """The demand of a run: :func:`generate_demand` on the run's demand and dispatch groups
+    and its network."""
+    network = load_network(config.network)
+    return generate_demand(config.demand, config.dispatch, horizon, corridors, network)

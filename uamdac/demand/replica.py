@@ -6,7 +6,7 @@ CSV or spreadsheet round trip drops the leading 0 of California's state code), `
 may carry a date and a timezone suffix (``2025-04-17 07:32:00 America/Los_Angeles``,
 ``…-07:00``, ``…Z``; the suffix is stripped and the local wall-clock time kept), and the
 "Out of Region" token (or an empty cell) in a block-group or coordinate column marks an end
-outside Replica's study area, so that trip is simply not between the two regions.
+outside Replica's study area, so that trip is counted as outside the network.
 Rows are numbered from 1 (the first data row) in error messages.
 """
 
@@ -23,6 +23,7 @@ from uamdac.demand import AirspaceDemand
 from uamdac.demand.files import first_bad, read_table, show
 from uamdac.demand.trips import build
 from uamdac.errors import DemandError
+from uamdac.network import Network
 
 COLUMNS: dict[str, tuple[str, ...]] = {
     "activity_id": ("trip_id",),
@@ -170,7 +171,9 @@ def load(
     dispatch: DispatchConfig,
     horizon: Horizon,
     corridors: tuple[Corridor, ...],
+    network: Network,
 ) -> AirspaceDemand:
-    """Read and validate the export, then capture, dispatch and corridor entry."""
+    """Read and validate the export, then assign it to the network's regions and corridors,
+    capture, dispatch and corridor entry."""
     trips, path = read_trips(demand)
-    return build(trips, demand, dispatch, horizon, corridors, "replica", where=str(path))
+    return build(trips, demand, dispatch, horizon, corridors, network, "replica", where=str(path))

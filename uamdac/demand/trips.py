@@ -1,21 +1,24 @@
 """Trip-level demand: a trip table → regions and vertiports → capture → dispatch → corridor
-entry → F (DESIGN §1-3). Shared by ``demand=synthetic`` and ``demand=replica``.
+entry → F (DESIGN §1-3). Shared by ``demand=synthetic`` and ``demand=replica``, on any network
+(:mod:`uamdac.network`).
 
 The input is a trip table with Replica's columns plus ``start_minute`` (minutes after the
 day's first midnight). Decisions where the paper is silent:
 
-* **Regions.** ``demand.assign=county``: a trip end is in CC or SV when its block group's
-  state+county FIPS prefix is in ``demand.cc_counties`` / ``demand.sv_counties``;
-  ``assign=radius``: when its nearest vertiport is within ``demand.radius_km``. Either way it
-  uses the nearest vertiport of its region (great circle from the block-group centroid).
-  Trips not from one region to the other are dropped and counted.
-* **Addressable** trips are those between the regions whose vertiport arrival (start + first
-  mile) falls inside the horizon, when the vertiports operate; the others are counted as
-  ``outside_horizon``. Capture ranks the addressable trips.
-* **Corridor set.** Trips feed the one corridor whose endpoints are the regions CC and SV (in
-  either order; its a→b direction is whichever region is ``a``). Every other corridor of the
-  set gets no trip-level demand (all-zero F); a set without exactly one CC-SV corridor is an
-  error naming ``corridor.corridors``.
+* **Regions.** ``demand.assign=county``: a trip end is in the region whose counties
+  (regions.csv) hold its block group's state+county FIPS prefix; ``assign=radius``: in the
+  region of its nearest vertiport when that is within ``demand.radius_km``. Either way it uses
+  the nearest vertiport of its region (great circle from the block-group centroid).
+* **Corridors.** A trip is addressable on the corridor that joins its two regions, in either
+  direction (a→b when it leaves from the corridor's ``a``). The rest are dropped and counted
+  per reason: ``outside_network`` (an end in no region), ``within_region`` (both ends in one
+  region) and ``no_corridor`` (two regions that no corridor joins). When more than
+  :data:`OUTSIDE_WARNING` of the trips have an end outside the network, a warning names how
+  many and the most common county prefixes found; when no trip is on a corridor, the run
+  stops with that message (exit 2) instead of scoring an empty day.
+* **Addressable** trips are those on a corridor whose vertiport arrival (start + first mile)
+  falls inside the horizon, when the vertiports operate; the others are counted as
+  ``outside_horizon``. Capture ranks the addressable trips of the whole network together.
 * **Flights after hours.** A flight whose corridor entry would fall after the horizon does not
   fly; its passengers spill with reason ``closed``, like those still queued at the end.
 """
@@ -32,55 +35,67 @@ from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import AirspaceDemand, Itinerary
 from uamdac.demand.capture import select, uam_minutes
 from uamdac.demand.dispatch import BOARDED, CLOSED, REASONS, board, entry_minutes
-from uamdac.demand.geography import (
-    REGIONS,
-    VERTIPORT_LAT,
-    VERTIPORT_LNG,
-    VERTIPORT_NAMES,
-    VERTIPORT_REGION,
-    haversine_km,
-    nearest_vertiport,
-    offset_km,
-)
-from uamdac.errors import ConfigError, DemandError
+from uamdac.demand.geography import haversine_km, nearest_vertiport, offset_km
+from uamdac.errors import DemandError
+from uamdac.network import Network
 
 log = logging.getLogger(__name__)
 
-PORTS = len(VERTIPORT_NAMES)
-
-
-def trip_corridor(corridors: tuple[Corridor, ...]) -> Corridor:
-    """The one corridor of the set that joins the regions CC and SV."""
-    joins = [c for c in corridors if {c.a, c.b} == set(REGIONS)]
-    if len(joins) != 1:
-        names = ", ".join(f"{c.name} ({c.a}-{c.b})" for c in corridors)
-        raise ConfigError(
-            "corridor.corridors: trip-level demand feeds exactly one corridor joining CC and "
-            f"SV; the set has {len(joins)} such corridors: {names}"
-        )
-    return joins[0]
+OUTSIDE_WARNING = 0.25
+"""Share of trips with an end outside every region above which the log warns."""
+DROP_REASONS = ("outside_network", "within_region", "no_corridor")
+"""Why a trip is not on a corridor, each counted in the itinerary and the log line."""
 
 
 def trip_ends(
-    bgrp: pd.Series, lat: np.ndarray, lng: np.ndarray, demand: TripDemandConfig
+    bgrp: pd.Series, lat: np.ndarray, lng: np.ndarray, demand: TripDemandConfig, network: Network
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Region code ('' when in neither), nearest vertiport of that region (-1) and the
-    great-circle km to it, for one end of every trip."""
+    """Region id ('' when in none), nearest vertiport of that region (-1) and the great-circle
+    km to it, for one end of every trip."""
     n = len(lat)
-    region = np.full(n, "", dtype=object)
     if demand.assign == "county":
         prefix = bgrp.astype("string").str[:5]
-        region[prefix.isin(demand.cc_counties).to_numpy(bool)] = "CC"
-        region[prefix.isin(demand.sv_counties).to_numpy(bool)] = "SV"
+        region = prefix.map(network.county_region).fillna("").to_numpy(object)
         known = np.flatnonzero(region != "")
         index = np.full(n, -1)
         km = np.full(n, np.nan)
-        index[known], km[known] = nearest_vertiport(lat[known], lng[known], region[known])
+        index[known], km[known] = nearest_vertiport(network, lat[known], lng[known], region[known])
     else:
-        index, km = nearest_vertiport(lat, lng)
-        region = np.where((index >= 0) & (km <= demand.radius_km), VERTIPORT_REGION[index], "")
+        index, km = nearest_vertiport(network, lat, lng)
+        inside = (index >= 0) & (km <= demand.radius_km)
+        region = np.where(inside, network.port_region[np.maximum(index, 0)], "")
     region = np.where(index >= 0, region, "")
     return region.astype(str), index, km
+
+
+def outside_counties(trips: pd.DataFrame, o_region: np.ndarray, d_region: np.ndarray) -> str:
+    """The most common county prefixes among the trip ends outside every region, as text."""
+    ends = pd.concat(
+        [
+            trips.loc[o_region == "", "origin_bgrp"],
+            trips.loc[d_region == "", "destination_bgrp"],
+        ]
+    )
+    top = ends.dropna().astype("string").str[:5].value_counts().head(5)
+    if top.empty:
+        return "no county code on those ends"
+    return "most common counties: " + ", ".join(f"{c} ({n} ends)" for c, n in top.items())
+
+
+def corridor_of(
+    o_region: np.ndarray, d_region: np.ndarray, corridors: tuple[Corridor, ...]
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per trip, the index of the corridor joining its two regions (-1: none) and whether it
+    travels the corridor's b→a direction (1) or a→b (0)."""
+    ends = sorted({c.a for c in corridors} | {c.b for c in corridors})
+    number = {r: n for n, r in enumerate(ends)}
+    index = np.full((len(ends) + 1, len(ends) + 1), -1, np.int64)  # last row/column: unjoined
+    back = np.zeros_like(index)
+    for k, c in enumerate(corridors):
+        index[number[c.a], number[c.b]] = index[number[c.b], number[c.a]] = k
+        back[number[c.b], number[c.a]] = 1
+    o, d = pd.Index(ends).get_indexer(o_region), pd.Index(ends).get_indexer(d_region)
+    return index[o, d], back[o, d]  # code -1 (not an end) picks the last row/column
 
 
 def build(
@@ -89,45 +104,61 @@ def build(
     dispatch: DispatchConfig,
     horizon: Horizon,
     corridors: tuple[Corridor, ...],
+    network: Network,
     source: str,
     where: str = "demand",
 ) -> AirspaceDemand:
-    """Turn a trip table into F for the CC-SV corridor, with the itinerary behind it.
-    ``where`` names the input in the error raised when no trip joins the two regions."""
-    corridor = trip_corridor(corridors)
+    """Turn a trip table into F for every corridor of the network, with the itinerary behind
+    it. ``where`` names the input in the error raised when no trip is on a corridor."""
     counts = {"trips_read": len(trips)}
     o_region, o_port, first_km = trip_ends(
         trips["origin_bgrp"],
         trips["origin_bgrp_lat"].to_numpy(float),
         trips["origin_bgrp_lng"].to_numpy(float),
         demand,
+        network,
     )
     d_region, d_port, last_km = trip_ends(
         trips["destination_bgrp"],
         trips["destination_bgrp_lat"].to_numpy(float),
         trips["destination_bgrp_lng"].to_numpy(float),
         demand,
+        network,
     )
-    between = (o_region != "") & (d_region != "") & (o_region != d_region)
+    on, _ = corridor_of(o_region, d_region, corridors)
+    outside = (o_region == "") | (d_region == "")
+    counts["outside_network"] = int(outside.sum())
+    counts["within_region"] = int((~outside & (o_region == d_region)).sum())
+    counts["no_corridor"] = int((~outside & (o_region != d_region) & (on < 0)).sum())
+    between = on >= 0
     counts["between_regions"] = int(between.sum())
+    reasons = ", ".join(f"{counts[r]} {r.replace('_', ' ')}" for r in DROP_REASONS)
+    if counts["outside_network"] > OUTSIDE_WARNING * len(trips):
+        log.warning(
+            "%s: %d of %d trips have an end outside the regions of network %s (%s)",
+            where, counts["outside_network"], len(trips), network.name,
+            outside_counties(trips, o_region, d_region),
+        )  # fmt: skip
     if not between.any():
+        found = (
+            f"; {outside_counties(trips, o_region, d_region)}" if counts["outside_network"] else ""
+        )
         raise DemandError(
-            f"{where}: no trip between the regions CC and SV among {len(trips)} trips "
-            f"(demand.assign={demand.assign})"
+            f"{where}: no trip is on a corridor of network {network.name} among {len(trips)} "
+            f"trips ({reasons}; demand.assign={demand.assign}){found}"
         )
 
+    lat, lon = network.port_lat, network.port_lon
     flight_km = haversine_km(
-        VERTIPORT_LAT[o_port[between]],
-        VERTIPORT_LNG[o_port[between]],
-        VERTIPORT_LAT[d_port[between]],
-        VERTIPORT_LNG[d_port[between]],
+        lat[o_port[between]], lon[o_port[between]], lat[d_port[between]], lon[d_port[between]]
     )
     legs = uam_minutes(first_km[between], flight_km, last_km[between], dispatch)
     table = trips.loc[between].copy()
     table["origin_region"] = o_region[between]
     table["destination_region"] = d_region[between]
-    table["origin_vertiport"] = VERTIPORT_NAMES[o_port[between]]
-    table["destination_vertiport"] = VERTIPORT_NAMES[d_port[between]]
+    table["corridor"] = np.array([c.name for c in corridors])[on[between]]
+    table["origin_vertiport"] = network.port_names[o_port[between]]
+    table["destination_vertiport"] = network.port_names[d_port[between]]
     for leg in ("first_mile", "flight", "last_mile", "uam"):
         table[f"{leg}_minutes"] = legs[leg]
     table["advantage_minutes"] = table["duration_minutes"].to_numpy(float) - legs["uam"]
@@ -145,8 +176,8 @@ def build(
     counts["addressable"] = len(table)
     if table.empty:
         raise DemandError(
-            f"{where}: no trip between the regions CC and SV reaches a vertiport inside the "
-            f"horizon {horizon.clock(0)}-{horizon.clock(horizon.slots)}"
+            f"{where}: no trip on a corridor of network {network.name} reaches a vertiport "
+            f"inside the horizon {horizon.clock(0)}-{horizon.clock(horizon.slots)}"
         )
 
     captured, rank = select(table["advantage_minutes"].to_numpy(), demand.pc)
@@ -156,24 +187,22 @@ def build(
     counts["captured"] = int(captured.sum())
 
     passengers, flights = dispatch_captured(
-        np.flatnonzero(captured), ports, arrival, corridor, horizon, dispatch
+        np.flatnonzero(captured), ports, arrival, corridors, network, horizon, dispatch
     )
     F = {c.name: np.zeros((2, horizon.slots), np.int64) for c in corridors}
-    for other in corridors:
-        if other is not corridor:
-            log.warning("corridor %s: trip-level demand feeds %s only; %s gets none",
-                        other.name, corridor.name, other.name)  # fmt: skip
-    reverse = (flights["direction"] == corridor.directions[1]).to_numpy().astype(np.int64)
-    np.add.at(F[corridor.name], (reverse, flights["entry_slot"].to_numpy()), 1)
+    for corridor in corridors:
+        mine = flights["corridor"] == corridor.name
+        back = (flights.loc[mine, "direction"] == corridor.directions[1]).to_numpy(np.int64)
+        np.add.at(F[corridor.name], (back, flights.loc[mine, "entry_slot"].to_numpy()), 1)
     log.info(
-        "trips: %d read, %d between the regions, %d addressable (%d gain from UAM), "
-        "%d captured (p_c=%g), %d spilled at dispatch, %d flights",
-        counts["trips_read"], counts["between_regions"], counts["addressable"],
+        "trips: %d read, %d on a corridor (dropped: %s), %d addressable (%d gain from UAM), "
+        "%d captured (p_c=%g), %d spilled at dispatch, %d flights on %d corridors",
+        counts["trips_read"], counts["between_regions"], reasons, counts["addressable"],
         counts["positive_advantage"], counts["captured"], demand.pc,
-        int((passengers["flight_id"] < 0).sum()), len(flights),
+        int((passengers["flight_id"] < 0).sum()), len(flights), len(corridors),
     )  # fmt: skip
     itinerary = Itinerary(
-        corridor=corridor.name,
+        corridors=tuple(c.name for c in corridors),
         trips=table,
         passengers=passengers,
         flights=flights,
@@ -188,21 +217,23 @@ def dispatch_captured(
     captured: np.ndarray,
     ports: np.ndarray,
     arrival: np.ndarray,
-    corridor: Corridor,
+    corridors: tuple[Corridor, ...],
+    network: Network,
     horizon: Horizon,
     dispatch: DispatchConfig,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
     """Queue the captured passengers (indices into the addressable trips, with every trip's
-    (origin, destination) vertiport and vertiport-arrival minute), fly the flights into the
-    corridor, and return the passengers' and the flights' tables."""
-    queue = ports[captured, 0] * PORTS + ports[captured, 1]
+    (origin, destination) vertiport and vertiport-arrival minute), fly the flights into their
+    corridors, and return the passengers' and the flights' tables."""
+    n_ports = len(network.vertiports)
+    queue = ports[captured, 0] * n_ports + ports[captured, 1]
     slot = horizon.slot_of_minute(arrival[captured]).astype(np.int64)
     result = board(
-        queue, slot, arrival[captured], PORTS * PORTS, horizon.slots,
+        queue, slot, arrival[captured], n_ports * n_ports, horizon.slots,
         dispatch.cap, dispatch.min_load, dispatch.max_wait_slots,
     )  # fmt: skip
-    origin, destination = np.divmod(result.flight_queue, PORTS)
-    entry = entry_minutes(result.flight_slot, offset_km()[origin], horizon, dispatch)
+    origin, destination = np.divmod(result.flight_queue, n_ports)
+    entry = entry_minutes(result.flight_slot, offset_km(network)[origin], horizon, dispatch)
     entry_slot = horizon.slot_of_minute(entry).astype(np.int64)
     flies = entry_slot < horizon.slots
 
@@ -214,14 +245,17 @@ def dispatch_captured(
     flight_id = new_id[result.flight]
     reason = np.where((result.reason == BOARDED) & (flight_id < 0), CLOSED, result.reason)
 
-    direction = np.where(VERTIPORT_REGION[origin[kept]] == corridor.a, 0, 1)
+    on, back = corridor_of(
+        network.port_region[origin[kept]], network.port_region[destination[kept]], corridors
+    )
+    labels = np.array([c.directions for c in corridors]).reshape(-1, 2)
     flights = pd.DataFrame(
         {
             "flight_id": np.arange(kept.size),
-            "corridor": corridor.name,
-            "direction": np.array(corridor.directions)[direction],
-            "origin_vertiport": VERTIPORT_NAMES[origin[kept]],
-            "destination_vertiport": VERTIPORT_NAMES[destination[kept]],
+            "corridor": np.array([c.name for c in corridors])[on],
+            "direction": labels[on, back],
+            "origin_vertiport": network.port_names[origin[kept]],
+            "destination_vertiport": network.port_names[destination[kept]],
             "dispatch_slot": result.flight_slot[kept],
             "entry_minute": entry[kept],
             "entry_slot": entry_slot[kept],

@@ -1,0 +1,32 @@
+"""``network``: which regions, vertiports and corridors the run is on (tables, DESIGN
+"Networks"; read by :mod:`uamdac.network`)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from uamdac.config.checks import require
+
+BUNDLED_NETWORKS = ("cc_sv", "bay_area", "pair")
+"""The networks shipped in ``uamdac/networks/`` (each a ``network=NAME`` option)."""
+
+
+@dataclass
+class NetworkConfig:
+    """The network of the run: a bundled one by ``name``, or a user's folder of tables."""
+
+    name: str = "cc_sv"
+    """A bundled network: ``cc_sv`` (the paper's two regions and one corridor), ``bay_area``
+    (five Bay Area regions, five corridors) or ``pair`` (cc_sv plus a second corridor without
+    trip flows). Ignored when ``path`` is set."""
+    path: str | None = None
+    """A folder holding regions.csv, vertiports.csv, corridors.csv and (for synthetic demand)
+    flows.csv, relative to the directory the command runs in."""
+    timezone: str = "America/Los_Angeles"
+    """The network's local time zone (the wall-clock times of its trips)."""
+
+    def validate(self, key: str = "network") -> None:
+        require(bool(self.name.strip()), f"{key}.name", "must name a network")
+        if self.path is not None:
+            require(bool(self.path.strip()), f"{key}.path", "must name a folder")
+        require(bool(self.timezone.strip()), f"{key}.timezone", "must name a time zone")

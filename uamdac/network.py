@@ -1,0 +1,397 @@
+"""The network as data: regions, vertiports, corridors and (for synthetic demand) flows, read
+from four CSV tables (DESIGN, "Networks"). This module is the one reader of those tables, with
+every check and one error shape: ``<file> row <n>: <column> <what is wrong>, got <value>``
+(rows numbered from 1, the first data row), raised as :class:`NetworkError` (exit 2).
+
+A bundled network lives in ``uamdac/networks/<name>/`` (``network=<name>``); a user's folder is
+given as ``network.path=DIR``. Tables:
+
+* ``regions.csv``: ``region`` (id, used in direction labels ``A->B``), ``name``, ``counties``
+  (5-digit state+county FIPS codes, space-separated), [``ops_per_slot``: terminal capacity,
+  corridor departures plus arrivals per slot; empty = unlimited].
+* ``vertiports.csv``: ``vertiport``, ``region``, ``lat``, ``lon``, [``weight``: catchment
+  weight for synthetic trips, default 1], [``radius_km``: radius of the disc its synthetic
+  zones are scattered over, default 4], [``county``: the county it stands in, default its
+  region's first; it must be one of its region's counties].
+* ``corridors.csv``: ``corridor``, ``a``, ``b`` (region ids), [``lanes``, ``capacity``,
+  ``tau``, ``transit_slots``]; empty cells take ``corridor.*`` (and the transit rule of
+  :func:`uamdac.corridors.build_corridors`).
+* ``flows.csv`` (synthetic demand only): ``origin``, ``destination`` (region ids),
+  ``commuters`` (out in the morning, back in the evening), ``other_trips`` (one-way, spread
+  over the day); empty cells are 0.
+"""
+
+from __future__ import annotations
+
+import functools
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from uamdac.config import NetworkConfig
+from uamdac.errors import NetworkError
+
+BUNDLED = Path(__file__).resolve().parent / "networks"
+"""The bundled networks, one folder each."""
+COLUMNS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    "regions.csv": (("region", "name", "counties"), ("ops_per_slot",)),
+    "vertiports.csv": (("vertiport", "region", "lat", "lon"), ("weight", "radius_km", "county")),
+    "corridors.csv": (("corridor", "a", "b"), ("lanes", "capacity", "tau", "transit_slots")),
+    "flows.csv": (("origin", "destination"), ("commuters", "other_trips")),
+}
+"""Each table's (required, optional) columns."""
+DEFAULT_WEIGHT = 1.0
+DEFAULT_RADIUS_KM = 4.0
+ID = re.compile(r"^[A-Za-z0-9_.]+(?:[ _.-][A-Za-z0-9_.]+)*$")
+"""A region, vertiport or corridor id: letters, digits and inner single spaces or - _ ."""
+REGION_ID = re.compile(r"^[A-Za-z0-9_]+$")
+"""A region id: it is written in direction labels (``CC->SV``) and file names."""
+EARTH_RADIUS_KM = 6371.0088
+
+
+def haversine_km(lat1, lng1, lat2, lng2) -> np.ndarray:
+    """Great-circle distance in km between points given in decimal degrees (broadcasting)."""
+    p1, p2 = np.radians(lat1), np.radians(lat2)
+    dp, dl = p2 - p1, np.radians(np.asarray(lng2) - np.asarray(lng1))
+    h = np.sin(dp / 2) ** 2 + np.cos(p1) * np.cos(p2) * np.sin(dl / 2) ** 2
+    return 2 * EARTH_RADIUS_KM * np.arcsin(np.sqrt(np.clip(h, 0.0, 1.0)))
+
+
+@dataclass(frozen=True)
+class Region:
+    """One region: the counties whose block groups are its trip ends, its terminal capacity."""
+
+    region: str
+    name: str
+    counties: tuple[str, ...]
+    ops_per_slot: int | None = None
+    """Corridor departures plus arrivals the region's terminal airspace handles per slot;
+    None = unlimited."""
+
+
+@dataclass(frozen=True)
+class Vertiport:
+    vertiport: str
+    region: str
+    lat: float
+    lon: float
+    weight: float = DEFAULT_WEIGHT
+    """Relative size of its catchment in the synthetic day (workers and jobs)."""
+    radius_km: float = DEFAULT_RADIUS_KM
+    """Radius of the disc its synthetic zones are scattered over."""
+    county: str = ""
+    """State+county FIPS of the county it stands in (its synthetic zones' block groups)."""
+
+
+@dataclass(frozen=True)
+class Link:
+    """One row of corridors.csv: a corridor between two regions, with its own lane parameters
+    where given (None: the ``corridor.*`` default)."""
+
+    corridor: str
+    a: str
+    b: str
+    lanes: int | None = None
+    capacity: int | None = None
+    tau: int | None = None
+    transit_slots: int | None = None
+
+
+@dataclass(frozen=True)
+class Network:
+    """A run's network: the tables as read and checked."""
+
+    name: str
+    regions: tuple[Region, ...]
+    vertiports: tuple[Vertiport, ...]
+    corridors: tuple[Link, ...]
+    flows: pd.DataFrame | None
+    """origin, destination, commuters, other_trips (None: no flows.csv)."""
+    timezone: str
+    folder: Path
+
+    def terminal_capacity(self) -> dict[str, int]:
+        """Region id → ops_per_slot, for the regions with a finite capacity."""
+        return {r.region: r.ops_per_slot for r in self.regions if r.ops_per_slot is not None}
+
+    @functools.cached_property
+    def county_region(self) -> dict[str, str]:
+        """County FIPS → region id."""
+        return {county: r.region for r in self.regions for county in r.counties}
+
+    @functools.cached_property
+    def region_ids(self) -> tuple[str, ...]:
+        return tuple(r.region for r in self.regions)
+
+    @functools.cached_property
+    def port_names(self) -> np.ndarray:
+        return np.array([v.vertiport for v in self.vertiports])
+
+    @functools.cached_property
+    def port_region(self) -> np.ndarray:
+        return np.array([v.region for v in self.vertiports])
+
+    @functools.cached_property
+    def port_lat(self) -> np.ndarray:
+        return np.array([v.lat for v in self.vertiports])
+
+    @functools.cached_property
+    def port_lon(self) -> np.ndarray:
+        return np.array([v.lon for v in self.vertiports])
+
+    def centroid(self, region: str) -> tuple[float, float]:
+        """The mean (lat, lon) of the region's vertiports: the end of every corridor there."""
+        mine = self.port_region == region
+        return float(self.port_lat[mine].mean()), float(self.port_lon[mine].mean())
+
+
+def folder_of(config: NetworkConfig) -> Path:
+    """The folder holding the network's tables."""
+    if config.path is not None:
+        return Path(config.path)
+    return BUNDLED / config.name
+
+
+def load_network(config: NetworkConfig) -> Network:
+    """The run's network from its config group (read once per folder and file version)."""
+    folder = folder_of(config)
+    if not folder.is_dir():
+        if config.path is not None:
+            raise NetworkError(f"network.path: no such folder: {folder}")
+        names = ", ".join(sorted(p.name for p in BUNDLED.iterdir() if p.is_dir()))
+        raise NetworkError(f"network.name: no bundled network {config.name!r} (bundled: {names})")
+    stamps = tuple(
+        (name, (folder / name).stat().st_mtime_ns if (folder / name).is_file() else 0)
+        for name in COLUMNS
+    )
+    name = folder.name if config.path is not None else config.name
+    return _read(str(folder), stamps, name, config.timezone)
+
+
+@functools.lru_cache(maxsize=16)
+def _read(folder: str, stamps: tuple, name: str, timezone: str) -> Network:
+    del stamps  # part of the cache key only: an edited table is read again
+    return read_network(Path(folder), name=name, timezone=timezone)
+
+
+def read_network(folder: Path, name: str = "", timezone: str = "America/Los_Angeles") -> Network:
+    """Read and check the four tables of ``folder`` (``flows.csv`` may be absent)."""
+    regions = _regions(_table(folder / "regions.csv"))
+    vertiports = _vertiports(_table(folder / "vertiports.csv"), regions)
+    corridors = _corridors(_table(folder / "corridors.csv"), regions)
+    path = folder / "flows.csv"
+    flows = _flows(_table(path), regions) if path.is_file() else None
+    return Network(
+        name=name or folder.name,
+        regions=regions,
+        vertiports=vertiports,
+        corridors=corridors,
+        flows=flows,
+        timezone=timezone,
+        folder=folder,
+    )
+
+
+# --------------------------------------------------------------------------- reading
+
+
+class _Rows:
+    """A table read as text, with the error shape of every check."""
+
+    def __init__(self, path: Path, frame: pd.DataFrame) -> None:
+        self.path, self.frame = path, frame
+
+    def fail(self, row: int, column: str, what: str, value: object) -> NetworkError:
+        return NetworkError(f"{self.path} row {row}: {column} {what}, got {value!r}")
+
+    def text(self, column: str) -> list[str]:
+        if column not in self.frame:
+            return [""] * len(self.frame)
+        return [str(v).strip() if isinstance(v, str) else "" for v in self.frame[column]]
+
+    def ids(self, column: str, pattern: re.Pattern = ID) -> list[str]:
+        """A non-empty, unique id column."""
+        values = self.text(column)
+        seen: dict[str, int] = {}
+        for row, value in enumerate(values, 1):
+            if not pattern.match(value):
+                rule = "letters, digits and _" if pattern is REGION_ID else "a non-empty name"
+                raise self.fail(row, column, f"must be {rule}", value)
+            if value in seen:
+                raise self.fail(row, column, f"repeats row {seen[value]}", value)
+            seen[value] = row
+        return values
+
+    def known(self, column: str, regions: tuple[Region, ...]) -> list[str]:
+        """A column of region ids, each defined in regions.csv."""
+        ids = [r.region for r in regions]
+        values = self.text(column)
+        for row, value in enumerate(values, 1):
+            if value not in ids:
+                raise self.fail(row, column, f"is not a region of regions.csv ({', '.join(ids)})",
+                                value)  # fmt: skip
+        return values
+
+    def numbers(self, column: str, low: float, high: float, default: float | None) -> list:
+        """A numeric column in [low, high]; an empty cell is ``default`` (None: required)."""
+        out = []
+        for row, value in enumerate(self.text(column), 1):
+            if value == "" and default is not None:
+                out.append(default)
+                continue
+            try:
+                number = float(value)
+            except ValueError:
+                raise self.fail(row, column, "must be a number", value) from None
+            if not (low <= number <= high):
+                raise self.fail(row, column, f"must be in [{low:g}, {high:g}]", value)
+            out.append(number)
+        return out
+
+    def integers(self, column: str, low: int, empty: int | None) -> list[int | None]:
+        """A whole-number column >= low; an empty cell is ``empty``."""
+        out: list[int | None] = []
+        for row, value in enumerate(self.text(column), 1):
+            if value == "":
+                out.append(empty)
+                continue
+            try:
+                number = float(value)
+            except ValueError:
+                number = float("nan")
+            if not (np.isfinite(number) and number == round(number) and number >= low):
+                raise self.fail(row, column, f"must be a whole number >= {low}", value)
+            out.append(int(number))
+        return out
+
+
+def _table(path: Path) -> _Rows:
+    """Read one table as text; a missing file, column or row, or an unknown column, fails."""
+    if not path.is_file():
+        raise NetworkError(f"{path}: file not found")
+    try:
+        frame = pd.read_csv(path, dtype=str, skipinitialspace=True, keep_default_na=False)
+    except Exception as exc:
+        reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise NetworkError(f"{path}: cannot read: {reason}") from None
+    frame.columns = [str(c).strip().lower() for c in frame.columns]
+    required, optional = COLUMNS[path.name]
+    for column in required:
+        if column not in frame.columns:
+            spec = ", ".join(required) + "".join(f", [{c}]" for c in optional)
+            raise NetworkError(f"{path}: missing column {column!r} (columns: {spec})")
+    for column in frame.columns:
+        if column not in required + optional:
+            raise NetworkError(
+                f"{path}: unknown column {column!r} (columns: {', '.join(required + optional)})"
+            )
+    if frame.empty:
+        raise NetworkError(f"{path}: no rows")
+    return _Rows(path, frame)
+
+
+def _regions(rows: _Rows) -> tuple[Region, ...]:
+    ids = rows.ids("region", REGION_ID)
+    owner: dict[str, tuple[str, int]] = {}
+    counties = []
+    for row, (region, text) in enumerate(zip(ids, rows.text("counties"), strict=True), 1):
+        mine = tuple(text.replace(",", " ").split())
+        if not mine:
+            raise rows.fail(row, "counties", "needs at least one 5-digit county FIPS code", text)
+        for county in mine:
+            if not (len(county) == 5 and county.isdigit()):
+                raise rows.fail(row, "counties", "must be 5-digit state+county FIPS codes",
+                                county)  # fmt: skip
+            if county in owner and owner[county][0] != region:
+                other, at = owner[county]
+                raise rows.fail(row, "counties", f"puts a county in two regions ({other}, row "
+                                f"{at}, and {region})", county)  # fmt: skip
+            owner[county] = (region, row)
+        counties.append(tuple(dict.fromkeys(mine)))
+    names = rows.text("name")
+    for row, name in enumerate(names, 1):
+        if not name:
+            raise rows.fail(row, "name", "must not be empty", name)
+    ops = rows.integers("ops_per_slot", 1, None)
+    return tuple(
+        Region(region=r, name=n, counties=c, ops_per_slot=o)
+        for r, n, c, o in zip(ids, names, counties, ops, strict=True)
+    )
+
+
+def _vertiports(rows: _Rows, regions: tuple[Region, ...]) -> tuple[Vertiport, ...]:
+    ids = rows.ids("vertiport")
+    region = rows.known("region", regions)
+    lat = rows.numbers("lat", -90, 90, None)
+    lon = rows.numbers("lon", -180, 180, None)
+    weight = rows.numbers("weight", 0, np.inf, DEFAULT_WEIGHT)
+    radius = rows.numbers("radius_km", 0.01, 1000, DEFAULT_RADIUS_KM)
+    by_id = {r.region: r for r in regions}
+    owner = {county: r.region for r in regions for county in r.counties}
+    counties = []
+    for row, (county, mine) in enumerate(zip(rows.text("county"), region, strict=True), 1):
+        if county == "":
+            counties.append(by_id[mine].counties[0])
+            continue
+        if county not in owner:
+            raise rows.fail(row, "county", "is outside every region's counties", county)
+        if owner[county] != mine:
+            raise rows.fail(row, "county", f"belongs to region {owner[county]}, not {mine}",
+                            county)  # fmt: skip
+        counties.append(county)
+    for r in regions:
+        if r.region not in region:
+            raise NetworkError(f"{rows.path}: region {r.region!r} has no vertiport")
+    for r in regions:
+        mine = [w for w, g in zip(weight, region, strict=True) if g == r.region]
+        if sum(mine) <= 0:
+            raise NetworkError(f"{rows.path}: the weights of region {r.region!r} sum to 0")
+    return tuple(
+        Vertiport(*values)
+        for values in zip(ids, region, lat, lon, weight, radius, counties, strict=True)
+    )
+
+
+def _corridors(rows: _Rows, regions: tuple[Region, ...]) -> tuple[Link, ...]:
+    ids = rows.ids("corridor")
+    a, b = rows.known("a", regions), rows.known("b", regions)
+    joined: dict[frozenset, int] = {}
+    for row, (i, j) in enumerate(zip(a, b, strict=True), 1):
+        if i == j:
+            raise rows.fail(row, "b", "joins a region to itself", j)
+        pair = frozenset((i, j))
+        if pair in joined:
+            raise rows.fail(row, "b", f"joins {i} and {j} again (row {joined[pair]})", j)
+        joined[pair] = row
+    values = {
+        "lanes": rows.integers("lanes", 1, None),
+        "capacity": rows.integers("capacity", 1, None),
+        "tau": rows.integers("tau", 0, None),
+        "transit_slots": rows.integers("transit_slots", 1, None),
+    }
+    return tuple(
+        Link(corridor=ids[n], a=a[n], b=b[n], **{k: v[n] for k, v in values.items()})
+        for n in range(len(ids))
+    )
+
+
+def _flows(rows: _Rows, regions: tuple[Region, ...]) -> pd.DataFrame:
+    origin, destination = rows.known("origin", regions), rows.known("destination", regions)
+    seen: dict[tuple[str, str], int] = {}
+    for row, pair in enumerate(zip(origin, destination, strict=True), 1):
+        if pair[0] == pair[1]:
+            raise rows.fail(row, "destination", "is the origin region", pair[1])
+        if pair in seen:
+            raise rows.fail(row, "destination", f"repeats the flow of row {seen[pair]}", pair[1])
+        seen[pair] = row
+    return pd.DataFrame(
+        {
+            "origin": origin,
+            "destination": destination,
+            "commuters": rows.integers("commuters", 0, 0),
+            "other_trips": rows.integers("other_trips", 0, 0),
+        }
+    )
