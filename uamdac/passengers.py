@@ -29,7 +29,22 @@ from uamdac.corridors import Horizon
 from uamdac.demand import Itinerary
 
 OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor")
+TEXT = pd.Series([""]).dtype
+"""pandas' default text dtype (the one a column of Python strings gets)."""
 NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR = range(4)
+
+
+SPILL_REASONS = ("", "wait", "closed", "corridor")
+"""Why a passenger drove ('' when not spilled): the dispatch reasons, then the corridor's."""
+CORRIDOR_REASON = SPILL_REASONS.index("corridor")
+
+
+def labels(
+    vocabulary: tuple[str, ...] | list[str], codes: np.ndarray
+) -> pd.api.extensions.ExtensionArray:
+    """A text column from codes into a small vocabulary: taken from one short text array, so a
+    table of millions of rows converts a handful of strings, not millions."""
+    return pd.Series(list(vocabulary), dtype=TEXT).array.take(codes)
 
 
 def mean(values: np.ndarray) -> float:
@@ -101,10 +116,10 @@ def passenger_outcomes(
     if dispatch.spill_counts_wait:
         gave_up_at = horizon.start_minute + (boarding["leave_slot"] + 1) * horizon.slot_minutes
         lost[who] = (gave_up_at - boarding["arrival_minute"]).to_numpy()
-    dispatch_reason = np.full(n, "", dtype=object)
-    dispatch_reason[who] = boarding["spill_reason"].to_numpy()
+    dispatch_reason = np.zeros(n, np.int64)  # codes into SPILL_REASONS
+    dispatch_reason[who] = pd.Index(SPILL_REASONS).get_indexer(boarding["spill_reason"])
 
-    direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
+    direction = (trips["origin_region"] + "->" + trips["destination_region"]).array
     corridor = trips["corridor"].to_numpy()
     positive = (trips["advantage_minutes"] > 0).to_numpy()
     on = {name: corridor == name for name in itinerary.corridors}
@@ -125,22 +140,22 @@ def passenger_outcomes(
             uam + waited * horizon.slot_minutes,
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
-        reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
+        reason = np.where(outcome == SPILLED_CORRIDOR, CORRIDOR_REASON, dispatch_reason)
         frames.append(
             pd.DataFrame(
                 {
-                    "mode": mode,
-                    "policy": policy,
+                    "mode": labels([mode], np.zeros(n, np.int64)),
+                    "policy": labels([policy], np.zeros(n, np.int64)),
                     "passenger_id": trips["passenger_id"].to_numpy(),
                     "captured": captured,
-                    "corridor": corridor,
+                    "corridor": trips["corridor"].array,
                     "direction": direction,
-                    "origin_vertiport": trips["origin_vertiport"].to_numpy(),
-                    "destination_vertiport": trips["destination_vertiport"].to_numpy(),
+                    "origin_vertiport": trips["origin_vertiport"].array,
+                    "destination_vertiport": trips["destination_vertiport"].array,
                     "arrival_slot": arrival_slot,
                     "flight_id": flight,
-                    "outcome": np.array(OUTCOMES)[outcome],
-                    "spill_reason": reason,
+                    "outcome": labels(OUTCOMES, outcome),
+                    "spill_reason": labels(SPILL_REASONS, reason),
                     "drive_minutes": drive,
                     "door_to_door_minutes": minutes,
                 }

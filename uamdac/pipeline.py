@@ -23,6 +23,7 @@ from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table
 from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
+from uamdac.network import load_network
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
 from uamdac.solvers import AutoBackend, Backend
@@ -145,6 +146,7 @@ def run(
         metrics = metrics.merge(per_corridor, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
+    metrics["network.name"] = load_network(config.network).name  # a folder's own name
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
     metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
