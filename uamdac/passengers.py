@@ -29,7 +29,22 @@ from uamdac.corridors import Horizon
 from uamdac.demand import Itinerary
 
 OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor")
+TEXT = pd.Series([""]).dtype
+"""pandas' default text dtype (the one a column of Python strings gets)."""
 NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR = range(4)
+
+
+SPILL_REASONS = ("", "wait", "closed", "corridor")
+"""Why a passenger drove ('' when not spilled): the dispatch reasons, then the corridor's."""
+CORRIDOR_REASON = SPILL_REASONS.index("corridor")
+
+
+def labels(
+    vocabulary: tuple[str, ...] | list[str], codes: np.ndarray
+) -> pd.api.extensions.ExtensionArray:
+    """A text column from codes into a small vocabulary: taken from one short text array, so a
+    table of millions of rows converts a handful of strings, not millions."""
+    return pd.Series(list(vocabulary), dtype=TEXT).array.take(codes)
 
 
 def mean(values: np.ndarray) -> float:
@@ -53,14 +68,38 @@ def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFr
     return joined[["mode", "policy", "flight_id", "rejected"]]
 
 
+def passenger_metrics(
+    captured: np.ndarray,
+    positive: np.ndarray,
+    outcome: np.ndarray,
+    drive: np.ndarray,
+    minutes: np.ndarray,
+) -> dict[str, float | int]:
+    """The passenger metrics of a set of addressable trips (one corridor's, or the network's)."""
+    return {
+        "addressable_trips": int(captured.size),
+        "positive_advantage_trips": int(positive.sum()),
+        "passengers_captured": int(captured.sum()),
+        "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
+        "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
+        "passengers_served": int((outcome == SERVED).sum()),
+        "person_hours_saved": float((drive - minutes).sum() / 60.0),
+        "mean_door_to_door_minutes": mean(minutes[captured]),
+        "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
+        "mean_door_to_door_minutes_all_trips": mean(minutes),
+        "mean_door_to_door_minutes_all_trips_no_uam": mean(drive),
+    }
+
+
 def passenger_outcomes(
     itinerary: Itinerary,
     schedule: pd.DataFrame,
     horizon: Horizon,
     dispatch: DispatchConfig,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """The ``passengers.parquet`` table (one row per evaluation mode × policy × addressable
-    trip) and the passenger metrics (one row per mode × policy, with the itinerary's corridor)."""
+    trip), the passenger metrics per mode × policy × corridor (every corridor of the network,
+    fed or not) and the network's totals per mode × policy."""
     trips, boarding = itinerary.trips, itinerary.passengers
     n = len(trips)
     captured = trips["captured"].to_numpy(bool)
@@ -77,13 +116,16 @@ def passenger_outcomes(
     if dispatch.spill_counts_wait:
         gave_up_at = horizon.start_minute + (boarding["leave_slot"] + 1) * horizon.slot_minutes
         lost[who] = (gave_up_at - boarding["arrival_minute"]).to_numpy()
-    dispatch_reason = np.full(n, "", dtype=object)
-    dispatch_reason[who] = boarding["spill_reason"].to_numpy()
+    dispatch_reason = np.zeros(n, np.int64)  # codes into SPILL_REASONS
+    dispatch_reason[who] = pd.Index(SPILL_REASONS).get_indexer(boarding["spill_reason"])
 
-    direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
+    direction = (trips["origin_region"] + "->" + trips["destination_region"]).array
+    corridor = trips["corridor"].to_numpy()
+    positive = (trips["advantage_minutes"] > 0).to_numpy()
+    on = {name: corridor == name for name in itinerary.corridors}
 
     rejections = rejected_flights(itinerary.flights, schedule)
-    frames, rows = [], []
+    frames, rows, totals = [], [], []
     for mode, policy in schedule[["mode", "policy"]].drop_duplicates().itertuples(index=False):
         mine = rejections[(rejections["mode"] == mode) & (rejections["policy"] == policy)]
         rejected = np.zeros(len(itinerary.flights) + 1, bool)  # index -1: no flight
@@ -98,49 +140,42 @@ def passenger_outcomes(
             uam + waited * horizon.slot_minutes,
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
-        reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
+        reason = np.where(outcome == SPILLED_CORRIDOR, CORRIDOR_REASON, dispatch_reason)
         frames.append(
             pd.DataFrame(
                 {
-                    "mode": mode,
-                    "policy": policy,
+                    "mode": labels([mode], np.zeros(n, np.int64)),
+                    "policy": labels([policy], np.zeros(n, np.int64)),
                     "passenger_id": trips["passenger_id"].to_numpy(),
                     "captured": captured,
+                    "corridor": trips["corridor"].array,
                     "direction": direction,
-                    "origin_vertiport": trips["origin_vertiport"].to_numpy(),
-                    "destination_vertiport": trips["destination_vertiport"].to_numpy(),
+                    "origin_vertiport": trips["origin_vertiport"].array,
+                    "destination_vertiport": trips["destination_vertiport"].array,
                     "arrival_slot": arrival_slot,
                     "flight_id": flight,
-                    "outcome": np.array(OUTCOMES)[outcome],
-                    "spill_reason": reason,
+                    "outcome": labels(OUTCOMES, outcome),
+                    "spill_reason": labels(SPILL_REASONS, reason),
                     "drive_minutes": drive,
                     "door_to_door_minutes": minutes,
                 }
             )
         )
-        rows.append(
-            {
-                "mode": mode,
-                "policy": policy,
-                "corridor": itinerary.corridor,
-                "addressable_trips": n,
-                "positive_advantage_trips": itinerary.counts["positive_advantage"],
-                "passengers_captured": int(captured.sum()),
-                "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
-                "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
-                "passengers_served": int((outcome == SERVED).sum()),
-                "person_hours_saved": float((drive - minutes).sum() / 60.0),
-                "mean_door_to_door_minutes": mean(minutes[captured]),
-                "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
-                "mean_door_to_door_minutes_all_trips": float(minutes.mean()),
-                "mean_door_to_door_minutes_all_trips_no_uam": float(drive.mean()),
-            }
-        )
+        key = {"mode": mode, "policy": policy}
+        for name, mine in on.items():
+            rows.append(
+                key
+                | {"corridor": name}
+                | passenger_metrics(
+                    captured[mine], positive[mine], outcome[mine], drive[mine], minutes[mine]
+                )
+            )
+        totals.append(key | passenger_metrics(captured, positive, outcome, drive, minutes))
     table = pd.concat(frames, ignore_index=True)
     for column in ("arrival_slot", "flight_id"):  # -1: none
         table[column] = table[column].astype("Int64").mask(table[column] < 0)
     table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table, pd.DataFrame(rows)
+    return table, pd.DataFrame(rows), pd.DataFrame(totals)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:
