@@ -72,8 +72,9 @@ def produce(
     written = write_tables(tables, outdir, trip_tables=trips, metadata=info)
     if figures:
         from uamdac import plots
+        from uamdac.network import load_network
 
-        written += plots.write_run_figures(tables, outdir)
+        written += plots.write_run_figures(tables, outdir, load_network(config.network))
     written.append(provenance.write(outdir, info))
     return tables, written
 

@@ -87,6 +87,11 @@ COLUMNS: dict[str, Column] = {
         _S, "lanes", "by how much the slot breaks the flush budget (2); 0 when it holds."
     ),
     # metrics
+    "region_a": Column(_M, "category", "the corridor's endpoint a (its a→b direction first)."),
+    "region_b": Column(_M, "category", "the corridor's endpoint b."),
+    "transit_slots": Column(
+        _M, "slots", "slots from a flight's entry at one end of the corridor to its arrival."
+    ),
     "activations": Column(_M, "count", "lane activations over the day."),
     "deactivations": Column(_M, "count", "lane deactivations over the day."),
     "shortfall_rate": Column(_M, "fraction (0–1)", "shortfall / demand."),
