@@ -360,6 +360,7 @@ def forecast_degradation(
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     panels = [("shortfall", "shortfall (aircraft)"), ("deactivations", "deactivations")]
     for ax, (column, title) in zip(axes, panels, strict=True):
+        ax.set_ylabel(unit(column))
         for n, h in enumerate(horizons):
             stats = rolling[rolling[lines] == h].groupby(error)[column].agg(["mean", "min", "max"])
             x = stats.index.to_numpy(float) + (n - (len(horizons) - 1) / 2) * 0.012 * span
@@ -378,7 +379,9 @@ def forecast_degradation(
     growth = "forecast.growth_per_hour"
     constant = growth in rows and rows[growth].nunique() == 1
     more = f"; sigma grows by {rows[growth].iloc[0]:g} per hour of lead" if constant else ""
-    fig.suptitle(f"Rolling horizon under forecast error{more} (mean over seeds, bar = range)")
+    count = rows["run"].nunique() if "run" in rows else len(runs.drop_duplicates(keys))
+    fig.suptitle(f"Rolling horizon under forecast error{more} (mean over seeds, bar = range; "
+                 f"as_scheduled, {count} runs)")  # fmt: skip
     fig.tight_layout()
     return save(fig, path)
 
