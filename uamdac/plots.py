@@ -538,7 +538,8 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     """``metric`` over the (x, y) grid, each cell annotated, y increasing upward."""
     grid = frame.assign(value=_shown(frame, metric)).pivot(index=y, columns=x, values="value")
     grid = grid.sort_index(ascending=False)
-    fig, ax = plt.subplots(figsize=(1.0 + 0.9 * grid.shape[1], 1.2 + 0.45 * grid.shape[0]))
+    width = max(4.5, 1.0 + 0.9 * grid.shape[1])  # room for the title over a small grid
+    fig, ax = plt.subplots(figsize=(width, 1.2 + 0.45 * grid.shape[0]))
     bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
     sns.heatmap(grid, annot=True, fmt=".0f" if _whole(grid) or metric in PERCENT else ".3g",
                 cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
