@@ -16,7 +16,13 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from uamdac.config.checks import parse_clock, require
+from uamdac.config.checks import (
+    MAX_AIRCRAFT_PER_SLOT,
+    SEED_LIMIT,
+    parse_clock,
+    require,
+    require_seed,
+)
 from uamdac.config.corridor import CorridorConfig, CorridorSpec
 from uamdac.config.demand import (
     ASSIGN_RULES,
@@ -49,7 +55,9 @@ from uamdac.errors import ConfigError
 __all__ = [
     "ASSIGN_RULES",
     "EVALUATION_MODES",
+    "MAX_AIRCRAFT_PER_SLOT",
     "POLICY_NAMES",
+    "SEED_LIMIT",
     "AutoConfig",
     "BlockConfig",
     "Config",
@@ -78,6 +86,7 @@ __all__ = [
     "parse_clock",
     "register_configs",
     "require",
+    "require_seed",
 ]
 
 
@@ -122,6 +131,14 @@ class Config:
                 "forecast.path",
                 f"forecast=profile needs a second demand file here: demand="
                 f"{type(self.demand).source} has no seed to draw another day from",
+            )
+        if isinstance(self.forecast, ProfileForecastConfig) and hasattr(self.demand, "seed"):
+            seed = self.demand.seed + self.forecast.seed_offset
+            require(
+                seed < SEED_LIMIT,
+                "forecast.seed_offset",
+                f"demand.seed + forecast.seed_offset = {seed} is the forecast day's seed and "
+                "must be < 2**63",
             )
         self.solver.validate()
         self.evaluate.validate()

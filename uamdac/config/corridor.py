@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from uamdac.config.checks import require
+from uamdac.config.checks import MAX_AIRCRAFT_PER_SLOT, require
 
 
 @dataclass
@@ -63,6 +63,12 @@ class CorridorConfig:
             require(lanes >= 1, lanes_key, f"must be an integer >= 1, got {lanes}")
             capacity, capacity_key = self.resolved(n, "capacity", key)
             require(capacity >= 1, capacity_key, f"must be an integer >= 1 (K > 0), got {capacity}")
+            require(
+                lanes * capacity <= MAX_AIRCRAFT_PER_SLOT,
+                lanes_key,
+                f"L={lanes} lanes of K={capacity} carry more than {MAX_AIRCRAFT_PER_SLOT} "
+                "aircraft per slot (the model's bound)",
+            )
             tau, tau_key = self.resolved(n, "tau", key)
             require(
                 0 <= tau < slots, tau_key, f"must be in [0, {slots - 1}] (T={slots}), got {tau}"

@@ -7,7 +7,13 @@ from typing import ClassVar
 
 from omegaconf import MISSING
 
-from uamdac.config.checks import parse_clock, require
+from uamdac.config.checks import (
+    MAX_AIRCRAFT_PER_SLOT,
+    MAX_TRIPS,
+    parse_clock,
+    require,
+    require_seed,
+)
 
 
 @dataclass
@@ -64,9 +70,17 @@ class ProfileDemandConfig:
     )
 
     def validate(self, key: str = "demand") -> None:
+        require_seed(self.seed, f"{key}.seed")
         for side in ("forward", "reverse"):
             profile: DirectionProfileConfig = getattr(self, side)
             require(profile.base >= 0, f"{key}.{side}.base", f"must be >= 0, got {profile.base}")
+            level = profile.base + sum(max(peak.height, 0) for peak in profile.peaks)
+            require(
+                level <= MAX_AIRCRAFT_PER_SLOT,
+                f"{key}.{side}",
+                f"base plus peak heights {level:g} exceed {MAX_AIRCRAFT_PER_SLOT} aircraft per "
+                "slot (the model's bound)",
+            )
             for n, peak in enumerate(profile.peaks):
                 where = f"{key}.{side}.peaks[{n}]"
                 parse_clock(peak.time, f"{where}.time")
@@ -183,9 +197,16 @@ class SyntheticDemandConfig(TripDemandConfig):
 
     def validate(self, key: str = "demand") -> None:
         super().validate(key)
+        require_seed(self.seed, f"{key}.seed")
         for name in ("commuters", "reverse_commuters", "other_trips"):
             value = getattr(self, name)
             require(value >= 0, f"{key}.{name}", f"must be >= 0, got {value}")
+        trips = 2 * (self.commuters + self.reverse_commuters) + self.other_trips
+        require(
+            trips <= MAX_TRIPS,
+            f"{key}.commuters",
+            f"the day would have {trips} trips, above the bound {MAX_TRIPS}",
+        )
         require(
             self.commuters + self.reverse_commuters + self.other_trips > 0,
             f"{key}.commuters",

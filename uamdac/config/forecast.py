@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import ClassVar
 
-from uamdac.config.checks import require
+from uamdac.config.checks import SEED_LIMIT, require, require_seed
 
 
 @dataclass
@@ -45,7 +45,7 @@ class NoisyForecastConfig:
             f"{key}.growth_per_hour",
             f"must be >= 0, got {self.growth_per_hour}",
         )
-        require(self.seed >= 0, f"{key}.seed", f"must be >= 0, got {self.seed}")
+        require_seed(self.seed, f"{key}.seed")
 
 
 @dataclass
@@ -67,6 +67,11 @@ class ProfileForecastConfig:
             self.seed_offset >= 1,
             f"{key}.seed_offset",
             f"must be >= 1 (0 is the realized day: use forecast=oracle), got {self.seed_offset}",
+        )
+        require(
+            self.seed_offset < SEED_LIMIT,
+            f"{key}.seed_offset",
+            f"must be < 2**63 (demand.seed + seed_offset is a seed), got {self.seed_offset}",
         )
         require(
             self.path is None or bool(self.path.strip()),

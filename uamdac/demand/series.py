@@ -14,9 +14,10 @@ import numpy as np
 import pandas as pd
 
 from uamdac.config import SeriesDemandConfig
+from uamdac.config.checks import MAX_AIRCRAFT_PER_SLOT
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import AirspaceDemand
-from uamdac.demand.files import first_bad, read_table, show
+from uamdac.demand.files import clock_minutes, counts, first_bad, read_table, show
 from uamdac.errors import DemandError
 
 REQUIRED = ("direction", "aircraft")
@@ -31,22 +32,22 @@ def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
             row = first_bad(bad)
             value = show(table["slot"].iloc[row - 1])
             raise DemandError(f"{path} row {row}: slot must be an integer, got {value}")
-        slots = raw.astype(np.int64)
-        outside = (slots < 0) | (slots >= horizon.slots)
+        outside = (raw < 0) | (raw >= horizon.slots)
         if outside.any():
             row = first_bad(outside)
             raise DemandError(
-                f"{path} row {row}: slot {slots[row - 1]} outside the horizon "
-                f"[0, {horizon.slots - 1}]"
+                f"{path} row {row}: slot {show(table['slot'].iloc[row - 1])} outside the "
+                f"horizon [0, {horizon.slots - 1}]"
             )
-        return slots
+        return raw.astype(np.int64)
     text = table["time"].astype(str).str.strip()
-    parts = text.str.extract(r"^(\d{1,2}):(\d{2})(?::\d{2})?$")
-    bad = parts.isna().any(axis=1).to_numpy()
+    minutes, bad = clock_minutes(table["time"])
     if bad.any():
         row = first_bad(bad)
-        raise DemandError(f"{path} row {row}: time must be HH:MM, got {text.iloc[row - 1]!r}")
-    minutes = parts[0].astype(int).to_numpy() * 60 + parts[1].astype(int).to_numpy()
+        raise DemandError(
+            f"{path} row {row}: time must be HH:MM (minutes 00-59, at most 24:00), "
+            f"got {text.iloc[row - 1]!r}"
+        )
     slots = horizon.slot_of_minute(minutes)
     outside = (slots < 0) | (slots >= horizon.slots)
     if outside.any():
@@ -55,7 +56,7 @@ def _slots(table: pd.DataFrame, horizon: Horizon, path: Path) -> np.ndarray:
         raise DemandError(
             f"{path} row {row}: time {text.iloc[row - 1]} outside the horizon {start}-{end}"
         )
-    return slots
+    return slots.astype(np.int64)
 
 
 def read_rows(
@@ -82,14 +83,7 @@ def read_rows(
     if table.empty:
         raise DemandError(f"{path}: no rows")
 
-    aircraft = pd.to_numeric(table["aircraft"], errors="coerce").to_numpy(float)
-    bad = ~np.isfinite(aircraft) | (aircraft < 0) | (aircraft != np.round(aircraft))
-    if bad.any():
-        row = first_bad(bad)
-        raise DemandError(
-            f"{path} row {row}: aircraft must be a non-negative integer, "
-            f"got {show(table['aircraft'].iloc[row - 1])}"
-        )
+    aircraft = counts(table["aircraft"], path)
     slots = _slots(table, horizon, path)
 
     by_name = {corridor.name: corridor for corridor in corridors}
@@ -124,7 +118,7 @@ def read_rows(
         )
 
     return pd.DataFrame(
-        {"corridor": corridor_names, "d": index, "slot": slots, "aircraft": aircraft.astype(int)}
+        {"corridor": corridor_names, "d": index, "slot": slots, "aircraft": aircraft}
     )
 
 
@@ -139,5 +133,13 @@ def load(
         grid = np.zeros((2, horizon.slots), np.int64)
         where = (mine["d"].to_numpy(), mine["slot"].to_numpy())
         np.add.at(grid, where, mine["aircraft"].to_numpy())
+        if (grid > MAX_AIRCRAFT_PER_SLOT).any():
+            d, slot = (int(i[0]) for i in np.nonzero(grid > MAX_AIRCRAFT_PER_SLOT))
+            rows_of = mine.index[(mine["d"] == d) & (mine["slot"] == slot)] + 1
+            raise DemandError(
+                f"{demand.path} rows {', '.join(map(str, rows_of[:5]))}: {corridor.name} "
+                f"{corridor.directions[d]} slot {slot} sums to {grid[d, slot]} aircraft, above "
+                f"the bound of {MAX_AIRCRAFT_PER_SLOT} per slot"
+            )
         F[corridor.name] = grid
     return AirspaceDemand(F=F, source="series")
