@@ -38,6 +38,7 @@ def cli() -> None:
     an unknown option) into one line naming the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own
     report with its stack trace."""
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
+        os.environ["UAMDAC_TRACEBACK"] = "1"  # uamdac.app.TRACEBACK_ENV
         main()
         return
     os.environ["HYDRA_FULL_ERROR"] = "1"  # let the exception reach us instead of Hydra's printer
@@ -51,6 +52,13 @@ def cli() -> None:
     except SweepFailed as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         sys.exit(1)
+    except KeyboardInterrupt:  # before or after a run's own handler (uamdac.app.execute)
+        print("uamdac: interrupted (Ctrl-C)", file=sys.stderr)
+        sys.exit(130)
+    except OSError as exc:  # e.g. Hydra cannot create the run folder
+        where = exc.filename or "a file"
+        print(f"uamdac: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)
+        sys.exit(2)
 
 
 if __name__ == "__main__":

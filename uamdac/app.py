@@ -1,13 +1,14 @@
 """What one Hydra job does: typed config → :func:`uamdac.pipeline.run` → files → a printed table.
 
-Bad input never escapes as a traceback: every :class:`UamdacError` becomes one line on stderr
-and a non-zero exit code, and because tables are only written after the whole run succeeded,
-a failed run leaves no table behind.
+No failure escapes as a traceback: every error (and Ctrl-C) becomes one line on stderr and a
+non-zero exit code, and because a run's tables and figures are written as one set only after
+the whole run succeeded, a failed run leaves no table behind.
 """
 
 from __future__ import annotations
 
 import logging
+import os
 import sys
 from dataclasses import replace
 from pathlib import Path
@@ -17,13 +18,19 @@ from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import Config, load_config
 from uamdac.demand import AirspaceDemand
-from uamdac.errors import ConfigError, UamdacError
+from uamdac.errors import ConfigError, SolveError, UamdacError
+from uamdac.files import staged
 from uamdac.passengers import format_passengers
 from uamdac.pipeline import Tables, format_summary, run, write_tables
 
 log = logging.getLogger(__name__)
 
 EXIT_BAD_INPUT = 2
+EXIT_FAILED = 1
+EXIT_INTERRUPTED = 130
+TRACEBACK_ENV = "UAMDAC_TRACEBACK"
+"""Set to ``1`` by :func:`uamdac.__main__.cli` under ``HYDRA_FULL_ERROR=1``: unexpected
+errors then keep their traceback."""
 
 
 def one_line(exc: BaseException) -> str:
@@ -66,22 +73,42 @@ def produce(
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
     tables = run(config, demand=demand)
-    written = write_tables(tables, outdir, trip_tables=trips)
-    if figures:
-        from uamdac import plots
+    with staged(outdir) as stage:  # tables and figures land together, or nothing does
+        written = write_tables(tables, stage, trip_tables=trips)
+        if figures:
+            from uamdac import plots
 
-        written += plots.write_run_figures(tables, outdir)
-    return tables, written
+            written += plots.write_run_figures(tables, stage)
+    return tables, [outdir / path.name for path in written]
 
 
 def execute(cfg: DictConfig | Config, outdir: Path) -> int:
-    """Run one job into ``outdir``; return the process exit code."""
+    """Run one job into ``outdir``; return the process exit code: 0, :data:`EXIT_BAD_INPUT`
+    for bad input (an unwritable folder included), 1 for any other failure, 130 for Ctrl-C.
+    Every failure is one line on stderr and leaves no table in ``outdir``; an unexpected
+    error's traceback is shown only under ``HYDRA_FULL_ERROR=1``."""
     try:
         config = typed_config(cfg)
         tables, written = produce(config, outdir, sweep=False)
+    except KeyboardInterrupt:
+        print("uamdac: interrupted (Ctrl-C); no table was written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except SolveError as exc:
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED
     except UamdacError as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as exc:
+        if os.environ.get(TRACEBACK_ENV) == "1":
+            raise
+        text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+        print(
+            f"uamdac: error: unexpected {type(exc).__name__}: {text} "
+            "(HYDRA_FULL_ERROR=1 shows the traceback)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
     print(format_summary(tables.summary))
     if passengers := format_passengers(tables.summary):
         print(passengers)

@@ -1,12 +1,51 @@
-"""Atomic file writes (a temporary file in the same folder, then a rename), kept free of the
-solver stack so a sweep's parent process can write its results without importing Pyomo."""
+"""Atomic file writes, kept free of the solver stack so a sweep's parent process can write its
+results without importing Pyomo: one file (a temporary name in the same folder, then a
+rename) or a whole set of files (:func:`staged`: a hidden sibling folder, renamed in only when
+every file of the set was written)."""
 
 from __future__ import annotations
 
 import os
+import re
+import shutil
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import pandas as pd
+
+from uamdac.errors import UamdacError
+
+UNSAFE = re.compile(r"[^\w.\-]+")
+"""Runs of characters other than letters, digits, ``_``, ``.`` and ``-``."""
+
+
+def safe_name(name: str) -> str:
+    """``name`` made safe as part of a file name on every platform: each run of other
+    characters (``/``, ``\\``, ``:``, spaces, ``>``, …) becomes ``_``, and a name that would
+    be empty or hidden gets a leading ``_``. The real name stays in tables and titles."""
+    text = UNSAFE.sub("_", str(name)).strip("_")
+    return text if text and not text.startswith(".") else f"_{text}"
+
+
+def safe_names(names: list[str]) -> list[str]:
+    """:func:`safe_name` of each name, numbered (``_2``, ``_3``, …) where two would collide."""
+    out: list[str] = []
+    for name in names:
+        base = candidate = safe_name(name)
+        n = 1
+        while candidate in out:
+            n += 1
+            candidate = f"{base}_{n}"
+        out.append(candidate)
+    return out
+
+
+def unwritable(path: Path, exc: OSError) -> UamdacError:
+    """The one-line error for a folder or file that cannot be written."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    return UamdacError(f"cannot write {path}: {reason}")
 
 
 def write_parquet(frame: pd.DataFrame, path: Path) -> None:
@@ -14,3 +53,24 @@ def write_parquet(frame: pd.DataFrame, path: Path) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     frame.to_parquet(tmp, index=False)
     os.replace(tmp, path)
+
+
+@contextmanager
+def staged(outdir: Path) -> Iterator[Path]:
+    """Write a set of files as one: yield a hidden temporary folder beside the files, and
+    move everything written there into ``outdir`` only when the block finishes. Any failure
+    (an error, Ctrl-C) removes the folder, so ``outdir`` never holds part of a set. A folder
+    that cannot be written is a one-line :class:`UamdacError` naming it."""
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=outdir))
+    except OSError as exc:
+        raise unwritable(outdir, exc) from None
+    try:
+        yield stage
+        for path in sorted(stage.iterdir()):
+            os.replace(path, outdir / path.name)
+    except OSError as exc:
+        raise unwritable(Path(exc.filename) if exc.filename else outdir, exc) from None
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)

@@ -2,7 +2,7 @@
 config.
 
 :func:`run` computes every table in memory and touches no file; :func:`write_tables` then
-writes them atomically, so a run that fails leaves no partial table behind.
+writes them atomically as a set, so a run that fails leaves no partial table behind.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table
-from uamdac.files import write_parquet
+from uamdac.files import staged, write_parquet
 from uamdac.model import HighsBackend
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
@@ -175,16 +175,13 @@ TRIP_TABLES = ("trips", "flights", "passengers")
 
 def write_tables(tables: Tables, outdir: Path, trip_tables: bool = True) -> list[Path]:
     """Write every table of a run as ``<name>.parquet`` under ``outdir`` (without
-    :data:`TRIP_TABLES` unless ``trip_tables``)."""
-    outdir.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, frame in tables.files().items():
-        if name in TRIP_TABLES and not trip_tables:
-            continue
-        path = outdir / f"{name}.parquet"
-        write_parquet(frame, path)
-        written.append(path)
-    return written
+    :data:`TRIP_TABLES` unless ``trip_tables``), as one set: all of them or, when any write
+    fails, none (:func:`uamdac.files.staged`)."""
+    files = {n: f for n, f in tables.files().items() if trip_tables or n not in TRIP_TABLES}
+    with staged(outdir) as stage:
+        for name, frame in files.items():
+            write_parquet(frame, stage / f"{name}.parquet")
+    return [outdir / f"{name}.parquet" for name in files]
 
 
 def format_summary(summary: pd.DataFrame) -> str:

@@ -25,6 +25,7 @@ import seaborn as sns
 from matplotlib.ticker import MaxNLocator
 
 from uamdac.errors import UamdacError
+from uamdac.files import safe_name, safe_names
 from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, metric_columns, sweep_frame
 
 if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
@@ -211,8 +212,8 @@ def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
     corridors = list(dict.fromkeys(schedule["corridor"]))
     ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
     written = []
-    for corridor in corridors:
-        suffix = "" if len(corridors) == 1 else f"_{corridor}"
+    for corridor, name in zip(corridors, safe_names(corridors), strict=True):
+        suffix = "" if len(corridors) == 1 else f"_{name}"  # the real name stays in the titles
         written.append(
             airspace_demand(
                 tables.demand,
@@ -457,7 +458,7 @@ def write_sweep_figures(
     if y and y != "policy" and frame[y].nunique() > 1:
         for metric in metrics:
             title = f"{who}: {label(metric)}{filters}{mean}"
-            path = outdir / f"heatmap_{metric}.png"
+            path = outdir / f"heatmap_{safe_name(metric)}.png"
             written.append(sweep_heatmap(frame, x, y, metric, title, path))
     for name in spec.get("extra", []):
         if name not in EXTRA_FIGURES:
