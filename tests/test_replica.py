@@ -26,7 +26,7 @@ TRIPS = pd.DataFrame(
         # SV -> CC with an ISO offset
         ("a2", "2025-04-17T17:05:00-07:00", 110, "060855001001", *SAN_JOSE, "60133200001",
          *CONCORD),
-        # within CC
+        # within CC, in UTC (05:00 in Los Angeles)
         ("a3", "2025-04-17 12:00:00Z", 20, "60133200001", *CONCORD, "60133300002", 37.95, -122.06),
         # from outside Replica's study area
         ("a4", "2025-04-17 09:00:00 America/Los_Angeles", 80, OUT, OUT, OUT, "60855001001",
@@ -73,7 +73,7 @@ def check_read(table):
     assert table["origin_bgrp"].isna().iloc[3] and np.isnan(table["origin_bgrp_lat"].iloc[3])
     np.testing.assert_allclose(
         table["start_minute"],
-        [7 * 60 + 32 + 10 / 60, 17 * 60 + 5, 12 * 60, 9 * 60, 24 * 60 + 30, 8 * 60 + 15.5],
+        [7 * 60 + 32 + 10 / 60, 17 * 60 + 5, 5 * 60, 9 * 60, 24 * 60 + 30, 8 * 60 + 15.5],
     )
 
 
@@ -172,3 +172,77 @@ def test_missing_and_unreadable_files(tmp_path):
     broken.write_bytes(b"PAR1 but not really")
     with pytest.raises(DemandError, match=r"^demand\.path: cannot read"):
         replica.load(config(broken), DispatchConfig(), DAY, CC_SV)
+
+
+def test_utc_parquet_and_local_strings_give_the_same_demand(tmp_path):
+    day = synthetic.generate_trips(SyntheticDemandConfig())
+    local = write(tmp_path, day.drop(columns="start_minute"))  # "yyyy-mm-dd hh:mm:ss" + zone
+    wall = pd.to_datetime(day["start_time"].str.slice(0, 19))
+    utc = day.drop(columns="start_minute").assign(
+        start_time=wall.dt.tz_localize("America/Los_Angeles").dt.tz_convert("UTC")
+    )
+    utc_path = tmp_path / "utc.parquet"
+    utc.to_parquet(utc_path)
+    assert str(pd.read_parquet(utc_path)["start_time"].dt.tz) == "UTC"
+    offsets = day.drop(columns="start_minute").assign(
+        start_time=utc["start_time"].dt.strftime("%Y-%m-%dT%H:%M:%SZ")
+    )
+    iso_path = write(tmp_path, offsets, "iso.csv")
+    F = [
+        replica.load(config(p), DispatchConfig(), DAY, CC_SV).F["CC-SV"]
+        for p in (local, utc_path, iso_path)
+    ]
+    np.testing.assert_array_equal(F[1], F[0])
+    np.testing.assert_array_equal(F[2], F[0])
+    direct = synthetic.generate(SyntheticDemandConfig(), DispatchConfig(), DAY, CC_SV)
+    np.testing.assert_array_equal(F[0], direct.F["CC-SV"])
+
+
+def test_one_trip_on_another_date_moves_no_other_trip(tmp_path, caplog):
+    before = pd.concat(
+        [TRIPS, TRIPS.iloc[[0]].assign(activity_id="a7", start_time="2025-04-16 23:10:00")]
+    )
+    table, _ = replica.read_trips(config(write(tmp_path, before)))
+    np.testing.assert_allclose(table["start_minute"].iloc[:6], read_minutes(tmp_path))
+    assert table["start_minute"].iloc[6] == -50
+    assert "2 of 7 trips start on another date than the study day 2025-04-17" in caplog.text
+
+
+def read_minutes(tmp_path):
+    table, _ = replica.read_trips(config(write(tmp_path, TRIPS, "plain.csv")))
+    return table["start_minute"]
+
+
+def test_demand_date_chooses_the_study_day(tmp_path):
+    table, _ = replica.read_trips(config(write(tmp_path, TRIPS), date="2025-04-18"))
+    # a5 (00:30 on the 18th) opens the day; a1 (07:32 on the 17th) is the evening before
+    assert table["start_minute"].iloc[4] == 30
+    assert table["start_minute"].iloc[0] == pytest.approx(7 * 60 + 32 + 1 / 6 - 24 * 60)
+    assert table["start_minute"].iloc[5] == 8 * 60 + 15.5  # no date: on the study day
+    with pytest.raises(DemandError, match=r"^demand\.date: no trip of .* starts on 2025-05-01"):
+        replica.read_trips(config(write(tmp_path, TRIPS), date="2025-05-01"))
+
+
+def test_a_few_impossible_coordinates_are_counted_outside_the_study_area(tmp_path, caplog):
+    swapped = TRIPS.copy()
+    swapped.loc[0, ["origin_bgrp_lat", "origin_bgrp_lng"]] = CONCORD[::-1]
+    demand = replica.load(config(write(tmp_path, swapped), pc=1.0), DispatchConfig(), DAY, CC_SV)
+    counts = demand.itinerary.counts
+    # a1 drops out of the trips between the regions, not into outside_horizon
+    assert (counts["between_regions"], counts["outside_horizon"]) == (3, 1)
+    assert "1 of 6 trips have a coordinate out of range, first row 1" in caplog.text
+    assert "look swapped" in caplog.text
+
+
+def test_mostly_impossible_coordinates_refuse_the_file(tmp_path):
+    swapped = TRIPS.rename(columns={"origin_bgrp_lat": "origin_bgrp_lng",
+                                    "origin_bgrp_lng": "origin_bgrp_lat"})  # fmt: skip
+    with pytest.raises(DemandError, match=r"5 of 6 trips .* row 1: origin_bgrp_lat -122.03 \("
+                       r"latitude and longitude look swapped\)"):  # fmt: skip
+        replica.read_trips(config(write(tmp_path, swapped)))
+
+
+def test_duplicated_activity_ids_are_refused(tmp_path):
+    twice = pd.concat([TRIPS, TRIPS.iloc[[1]]])
+    with pytest.raises(DemandError, match=r"rows 2 and 7: activity_id 'a2' appears more than"):
+        replica.read_trips(config(write(tmp_path, twice)))

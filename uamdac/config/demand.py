@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import datetime
+import zoneinfo
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -236,7 +238,34 @@ class ReplicaDemandConfig(TripDemandConfig):
     source: ClassVar[str] = "replica"
     path: str = MISSING
     """The trip file (.csv or .parquet), relative to the directory the command runs in."""
+    date: str | None = None
+    """The study day (YYYY-MM-DD); null: the most common start date in the file. Trips on
+    other dates are counted in a warning and lie outside the horizon."""
+    timezone: str | None = None
+    """The IANA time zone start times are read in (timezone-aware values are converted to
+    it); null: the network's zone (America/Los_Angeles for the bundled Bay Area)."""
 
     def validate(self, key: str = "demand") -> None:
         super().validate(key)
         require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
+        if self.date is not None:
+            try:
+                parsed = datetime.date.fromisoformat(str(self.date))
+            except ValueError:
+                parsed = None
+            require(
+                parsed is not None and len(str(self.date)) == 10,
+                f"{key}.date",
+                f"expected a date YYYY-MM-DD, got {self.date!r}",
+            )
+        if self.timezone is not None:
+            try:
+                zoneinfo.ZoneInfo(self.timezone)
+                known = True
+            except (zoneinfo.ZoneInfoNotFoundError, ValueError):
+                known = False
+            require(
+                known,
+                f"{key}.timezone",
+                f"unknown time zone {self.timezone!r} (an IANA name such as America/Los_Angeles)",
+            )

@@ -4,9 +4,11 @@ Column names are matched case-insensitively, each under its documented Replica n
 its Studio aliases (:data:`COLUMNS`). Block-group FIPS codes are left-padded to 12 digits (a
 CSV or spreadsheet round trip drops the leading 0 of California's state code), ``start_time``
 may carry a date and a timezone suffix (``2025-04-17 07:32:00 America/Los_Angeles``,
-``…-07:00``, ``…Z``; the suffix is stripped and the local wall-clock time kept), and the
-"Out of Region" token (or an empty cell) in a block-group or coordinate column marks an end
-outside Replica's study area, so that trip is simply not between the two regions.
+``…-07:00``, ``…Z``; converted to ``demand.timezone`` and counted from the midnight of the
+study day ``demand.date``), and the "Out of Region" token (or an empty cell) in a block-group
+or coordinate column marks an end outside Replica's study area, so that trip is simply not
+between the two regions. :mod:`uamdac.demand.tables` checks dates, zones, coordinates and ids
+before any trip end is put in a region.
 Rows are numbered from 1 (the first data row) in error messages.
 """
 
@@ -19,7 +21,7 @@ import pandas as pd
 
 from uamdac.config import DispatchConfig, ReplicaDemandConfig
 from uamdac.corridors import Corridor, Horizon
-from uamdac.demand import AirspaceDemand
+from uamdac.demand import AirspaceDemand, tables
 from uamdac.demand.files import first_bad, read_table, show
 from uamdac.demand.trips import build
 from uamdac.errors import DemandError
@@ -46,13 +48,6 @@ REQUIRED = (
 )  # fmt: skip
 """Always read; ``origin_bgrp`` and ``destination_bgrp`` too when ``demand.assign=county``."""
 MISSING_TOKENS = ("out of region", "")
-
-TIME = (
-    r"^\s*(?:(?P<date>\d{4}-\d{2}-\d{2})[ T])?"
-    r"(?P<h>\d{1,2}):(?P<m>\d{2})(?::(?P<s>\d{2}(?:\.\d+)?))?"
-    r"\s*(?:Z|[+-]\d{2}(?::?\d{2})?|[A-Za-z][\w+\-]*(?:/[\w+\-]+)*)?\s*$"
-)
-"""[date ]hh:mm[:ss] with an optional timezone suffix (Z, ±hh[:mm], or a tz name)."""
 
 
 def resolve_columns(table: pd.DataFrame, path: Path, needed: tuple[str, ...]) -> pd.DataFrame:
@@ -104,35 +99,6 @@ def fips(values: pd.Series, column: str, path: Path) -> pd.Series:
     return text.str.zfill(12).mask(missing)
 
 
-def _bad_time(values: pd.Series, bad: np.ndarray, path: Path, what: str) -> None:
-    if bad.any():
-        row = first_bad(bad)
-        raise DemandError(f"{path} row {row}: start_time {what}, got {show(values.iloc[row - 1])}")
-
-
-def start_minutes(values: pd.Series, path: Path) -> np.ndarray:
-    """Minutes after the first date's midnight (the file's earliest date; a trip after midnight
-    of the next date counts past 24:00), from text or from a datetime column."""
-    if pd.api.types.is_datetime64_any_dtype(values):
-        stamps = values.dt.tz_localize(None) if values.dt.tz is not None else values
-        _bad_time(values, stamps.isna().to_numpy(), path, "is missing")
-        return (stamps - stamps.dt.normalize().min()).dt.total_seconds().to_numpy(float) / 60
-    parts = values.astype("string").str.extract(TIME)
-    hours = pd.to_numeric(parts["h"]).to_numpy(float)
-    mins = pd.to_numeric(parts["m"]).to_numpy(float)
-    _bad_time(
-        values,
-        np.isnan(hours) | (hours >= 24) | ~(mins < 60),
-        path,
-        "must be a time such as 2025-04-17 07:32:00 America/Los_Angeles or 07:32",
-    )
-    dates = pd.to_datetime(parts["date"], format="%Y-%m-%d", errors="coerce")
-    _bad_time(values, (dates.isna() & parts["date"].notna()).to_numpy(), path, "has no such date")
-    days = (dates - dates.min()).dt.days.fillna(0).to_numpy(float)
-    seconds = pd.to_numeric(parts["s"]).fillna(0.0).to_numpy(float)
-    return (days * 86400 + hours * 3600 + mins * 60 + seconds) / 60
-
-
 def read_trips(demand: ReplicaDemandConfig) -> tuple[pd.DataFrame, Path]:
     """The trip table in the documented names, FIPS padded, numbers parsed, and the derived
     ``start_minute``."""
@@ -159,8 +125,11 @@ def read_trips(demand: ReplicaDemandConfig) -> tuple[pd.DataFrame, Path]:
     table["duration_minutes"] = duration
     if "distance_miles" in table:
         table["distance_miles"] = pd.to_numeric(table["distance_miles"], errors="coerce")
-    table["start_minute"] = start_minutes(table["start_time"], path)
-    if "activity_id" not in table:
+    table = tables.check_coordinates(table, path)
+    table["start_minute"] = tables.start_minutes(table["start_time"], path, demand)
+    if "activity_id" in table:
+        tables.check_unique_ids(table, path)
+    else:
         table.insert(0, "activity_id", np.char.add("row", np.arange(1, len(table) + 1).astype(str)))
     return table, path
 

@@ -1,0 +1,215 @@
+"""Checks on a trip table as read, before any trip end is put in a region: the study day and
+its time zone, coordinates in range, one row per ``activity_id``.
+
+Decisions where a file is ambiguous:
+
+* **Time zone.** Every start time is read as a wall-clock time in the study's zone
+  (``demand.timezone``, :func:`study_timezone`). A timezone-aware value (a parquet timestamp
+  column with a zone, a string ending in ``Z``, ``±hh:mm`` or a zone name) is converted to
+  it, so a UTC export and the same trips written as local strings give the same F. A bare
+  local time (no suffix) is taken as already in the study's zone.
+* **Study day.** ``demand.date`` (default: the most common date of the file, after the
+  conversion; the earliest on a tie). Start minutes count from its midnight, so a trip of the
+  evening before or the morning after lies outside any horizon; trips on other dates are
+  counted in a warning. A time without a date is on the study day.
+* **Coordinates.** A latitude outside [-90, 90] or a longitude outside [-180, 180] is
+  impossible. When most trips have one the file is refused (with a hint when the two columns
+  look swapped); when a few do, those trip ends are treated as outside the study area (the
+  trip is counted among those not between the regions, never as outside the horizon) and a
+  warning gives the count.
+* **Duplicated ids.** Two rows with the same ``activity_id`` are an error: a file appended
+  twice would otherwise double the day's demand.
+"""
+
+from __future__ import annotations
+
+import logging
+import re
+import zoneinfo
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from uamdac.config import ReplicaDemandConfig
+from uamdac.demand.files import clock_minutes, first_bad, show
+from uamdac.errors import DemandError
+
+log = logging.getLogger(__name__)
+
+DEFAULT_TIMEZONE = "America/Los_Angeles"
+"""The zone of the bundled Bay Area study. Becomes the network's zone (``Network.timezone``)
+once the run has a network object: the integrator wires :func:`study_timezone` to it."""
+
+TIME = (
+    r"^\s*(?:(?P<date>\d{4}-\d{2}-\d{2})[ T])?"
+    r"(?P<clock>\d{1,2}:\d{2}(?::\d{2}(?:\.\d+)?)?)"
+    r"\s*(?P<tz>Z|[+-]\d{2}(?::?\d{2})?|[A-Za-z][\w+\-]*(?:/[\w+\-]+)*)?\s*$"
+)
+"""[date ]hh:mm[:ss] with an optional time-zone suffix (Z, ±hh[:mm], or a zone name)."""
+OFFSET = re.compile(r"^(?P<sign>[+-])(?P<h>\d{2}):?(?P<m>\d{2})?$")
+
+COORDINATES = {
+    "origin": ("origin_bgrp", "origin_bgrp_lat", "origin_bgrp_lng"),
+    "destination": ("destination_bgrp", "destination_bgrp_lat", "destination_bgrp_lng"),
+}
+"""Each trip end's block group and centroid columns."""
+
+
+def study_timezone(demand: ReplicaDemandConfig) -> str:
+    """The zone start times are read in: ``demand.timezone``, else the network's zone (until
+    the run has a network object, the bundled network's :data:`DEFAULT_TIMEZONE`)."""
+    return demand.timezone or DEFAULT_TIMEZONE
+
+
+def known_zone(name: str) -> bool:
+    """Whether ``name`` is an IANA time zone (``America/Los_Angeles``, ``UTC``)."""
+    try:
+        zoneinfo.ZoneInfo(name)
+    except (zoneinfo.ZoneInfoNotFoundError, ValueError):
+        return False
+    return True
+
+
+def _bad(values: pd.Series, bad: np.ndarray, path: Path, what: str) -> None:
+    if bad.any():
+        row = first_bad(bad)
+        raise DemandError(f"{path} row {row}: start_time {what}, got {show(values.iloc[row - 1])}")
+
+
+def _offset_minutes(suffix: str) -> int:
+    """Minutes east of UTC of ``Z`` or ``±hh[:mm]``."""
+    if suffix == "Z":
+        return 0
+    match = OFFSET.match(suffix)
+    assert match is not None  # TIME admits only these forms
+    minutes = int(match["h"]) * 60 + int(match["m"] or 0)
+    return minutes if match["sign"] == "+" else -minutes
+
+
+def local_times(values: pd.Series, path: Path, timezone: str) -> tuple[pd.Series, np.ndarray]:
+    """Every start as a naive wall-clock timestamp in ``timezone`` (NaT where the value has
+    no date) and the clock minutes of each value as written (used where there is no date)."""
+    if pd.api.types.is_datetime64_any_dtype(values):
+        _bad(values, values.isna().to_numpy(), path, "is missing")
+        stamps = values.dt.tz_convert(timezone).dt.tz_localize(None) if values.dt.tz else values
+        clock = (stamps - stamps.dt.normalize()).dt.total_seconds().to_numpy(float) / 60
+        return stamps.reset_index(drop=True), clock
+    parts = values.astype("string").str.extract(TIME)
+    clock, bad = clock_minutes(parts["clock"])
+    _bad(
+        values,
+        bad | ~(clock < 24 * 60),
+        path,
+        "must be a time such as 2025-04-17 07:32:00 America/Los_Angeles or 07:32",
+    )
+    day = pd.to_datetime(parts["date"], format="%Y-%m-%d", errors="coerce")
+    _bad(values, (day.isna() & parts["date"].notna()).to_numpy(), path, "has no such date")
+    wall = (day + pd.to_timedelta(clock, unit="min")).reset_index(drop=True)
+    suffix = parts["tz"].reset_index(drop=True)
+    dated = day.notna().to_numpy()
+    foreign = suffix.notna().to_numpy() & (suffix != timezone).fillna(False).to_numpy(bool)
+    _bad(values, foreign & ~dated, path, f"has a time zone but no date to convert it to {timezone}")
+    local = wall.copy()
+    for zone in suffix[foreign].unique():
+        rows = (suffix == zone).fillna(False).to_numpy(bool)
+        if zone == "Z" or zone[0] in "+-":
+            utc = wall[rows] - pd.Timedelta(minutes=_offset_minutes(zone))
+            local[rows] = utc.dt.tz_localize("UTC").dt.tz_convert(timezone).dt.tz_localize(None)
+            continue
+        if not known_zone(zone):
+            _bad(values, rows, path, f"names an unknown time zone {zone!r}")
+        aware = wall[rows].dt.tz_localize(zone, ambiguous="NaT", nonexistent="NaT")
+        _bad(values, _mask(rows, aware.isna()), path, f"is ambiguous or does not exist in {zone}")
+        local[rows] = aware.dt.tz_convert(timezone).dt.tz_localize(None)
+    return local, clock
+
+
+def _mask(rows: np.ndarray, sub: pd.Series) -> np.ndarray:
+    """``sub`` (a value per True of ``rows``) spread back over every row."""
+    out = np.zeros(rows.size, bool)
+    out[rows] = sub.to_numpy(bool)
+    return out
+
+
+def start_minutes(values: pd.Series, path: Path, demand: ReplicaDemandConfig) -> np.ndarray:
+    """Minutes after the study day's midnight (``demand.date``, default the file's most common
+    date) in the study's time zone; trips on other dates are counted in a warning."""
+    timezone = study_timezone(demand)
+    local, clock = local_times(values, path, timezone)
+    dated = local.notna().to_numpy()
+    if not dated.any():
+        return clock
+    days = local.dt.normalize()
+    if demand.date is not None:
+        study = pd.Timestamp(demand.date)
+        if not (days == study).any():
+            common = days.value_counts().index[:3].strftime("%Y-%m-%d")
+            raise DemandError(
+                f"demand.date: no trip of {path} starts on {demand.date} in {timezone} "
+                f"(most trips start on {', '.join(common)})"
+            )
+    else:
+        tally = days.value_counts()
+        study = tally[tally == tally.max()].index.min()
+    minutes = clock.copy()
+    minutes[dated] = (local[dated] - study).dt.total_seconds().to_numpy(float) / 60
+    other = dated & (days != study).to_numpy(bool)
+    if other.any():
+        log.warning(
+            "%s: %d of %d trips start on another date than the study day %s (demand.date, "
+            "%s); they count only where they reach a vertiport inside the horizon",
+            path, int(other.sum()), len(values), study.strftime("%Y-%m-%d"), timezone,
+        )  # fmt: skip
+    return minutes
+
+
+def check_coordinates(table: pd.DataFrame, path: Path) -> pd.DataFrame:
+    """Refuse a file whose coordinates are mostly out of range; otherwise blank the ends with
+    impossible coordinates (they lie outside the study area) and warn with their count."""
+    present = np.zeros(len(table), bool)
+    wrong = np.zeros(len(table), bool)
+    first: tuple[int, str, float] | None = None
+    swapped = 0
+    for bgrp, lat_col, lng_col in COORDINATES.values():
+        lat, lng = table[lat_col].to_numpy(float), table[lng_col].to_numpy(float)
+        known = ~np.isnan(lat) | ~np.isnan(lng)
+        with np.errstate(invalid="ignore"):
+            bad = known & ~((np.abs(lat) <= 90) & (np.abs(lng) <= 180))
+            swapped += int((bad & (np.abs(lng) <= 90) & (np.abs(lat) <= 180)).sum())
+        if bad.any():
+            row = first_bad(bad)
+            column = lat_col if not abs(lat[row - 1]) <= 90 else lng_col
+            value = float(table[column].iloc[row - 1])
+            if first is None or row < first[0]:
+                first = (row, column, value)
+            table.loc[bad, [lat_col, lng_col]] = np.nan
+            table[bgrp] = table[bgrp].mask(pd.Series(bad, index=table.index))
+        present |= known
+        wrong |= bad
+    if first is None:
+        return table
+    row, column, value = first
+    hint = " (latitude and longitude look swapped)" if swapped >= wrong.sum() else ""
+    what = (
+        f"{int(wrong.sum())} of {int(present.sum())} trips have a coordinate out of range, "
+        f"first row {row}: {column} {value:g}{hint}; latitude is in [-90, 90], longitude in "
+        "[-180, 180]"
+    )
+    if wrong.sum() * 2 > present.sum():
+        raise DemandError(f"{path}: {what}")
+    log.warning("%s: %s; those trip ends count as outside the study area", path, what)
+    return table
+
+
+def check_unique_ids(table: pd.DataFrame, path: Path) -> None:
+    """One row per ``activity_id``."""
+    ids = table["activity_id"].astype("string")
+    repeated = ids.duplicated(keep=False).to_numpy()
+    if repeated.any():
+        rows = np.flatnonzero(ids.to_numpy() == ids.iloc[first_bad(repeated) - 1]) + 1
+        raise DemandError(
+            f"{path} rows {rows[0]} and {rows[1]}: activity_id {ids.iloc[rows[0] - 1]!r} "
+            f"appears more than once ({int(ids[repeated].nunique())} ids repeat); each trip "
+            "needs its own id"
+        )
