@@ -1,4 +1,9 @@
-"""The one exception type a user ever sees: a one-line message naming the key, file or value."""
+"""The one exception type a user ever sees: a one-line message naming the key, file or value,
+and the argument parser of the small commands, whose errors are one line too."""
+
+import argparse
+import sys
+from typing import NoReturn
 
 
 class UamdacError(Exception):
@@ -19,3 +24,12 @@ class SolveError(UamdacError):
 
 class SweepFailed(UamdacError):
     """Some runs of a sweep failed (the others finished and are in results.parquet)."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An :class:`argparse.ArgumentParser` whose errors (an unknown option, a missing value)
+    are one line ``<prog>: error: ...`` and exit code 2, without the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"{self.prog}: error: {message} (--help lists the options)", file=sys.stderr)
+        sys.exit(2)

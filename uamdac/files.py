@@ -66,11 +66,18 @@ def staged(outdir: Path) -> Iterator[Path]:
         stage = Path(tempfile.mkdtemp(prefix=".staging-", dir=outdir))
     except OSError as exc:
         raise unwritable(outdir, exc) from None
+    moved: list[Path] = []
     try:
         yield stage
         for path in sorted(stage.iterdir()):
             os.replace(path, outdir / path.name)
-    except OSError as exc:
-        raise unwritable(Path(exc.filename) if exc.filename else outdir, exc) from None
+            moved.append(outdir / path.name)
+    except BaseException as exc:
+        for path in moved:  # a set that could not be completed is taken back out
+            path.unlink(missing_ok=True)
+        if isinstance(exc, OSError):
+            where = Path(exc.filename2 or exc.filename) if exc.filename else outdir
+            raise unwritable(where, exc) from None
+        raise
     finally:
         shutil.rmtree(stage, ignore_errors=True)

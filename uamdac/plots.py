@@ -7,7 +7,6 @@ tidy tables alone, and saved atomically (temporary file, then rename).
 
 from __future__ import annotations
 
-import argparse
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -24,8 +23,8 @@ import pandas as pd
 import seaborn as sns
 from matplotlib.ticker import MaxNLocator
 
-from uamdac.errors import UamdacError
-from uamdac.files import safe_name, safe_names
+from uamdac.errors import OneLineParser, UamdacError
+from uamdac.files import safe_name, safe_names, staged
 from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, metric_columns, sweep_frame
 
 if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
@@ -409,6 +408,27 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     return save(fig, path)
 
 
+def check_figure_options(
+    finished: pd.DataFrame, x: str, y: str | None, metrics: Sequence[str], policy: str | None
+) -> None:
+    """Refuse option combinations that cannot draw one figure, in one line naming them: the
+    same column on two axes or as a metric, a metric that is not a number, a policy that did
+    not run, ``--policy`` beside ``--y policy`` (which draws every policy)."""
+    if y is not None and y == x:
+        raise UamdacError(f"--x and --y are both {x!r}: choose two different columns")
+    for metric in metrics:
+        if metric in (x, y):
+            raise UamdacError(f"--metric {metric!r} is also the {'--x' if metric == x else '--y'} "
+                              "axis: a metric is drawn against other columns")  # fmt: skip
+        if metric in finished.columns and not pd.api.types.is_numeric_dtype(finished[metric]):
+            raise UamdacError(f"--metric {metric!r}: not a numeric column of {RESULTS}")
+    if y == "policy" and policy is not None:
+        raise UamdacError(f"--policy {policy!r} with --y policy: the lines are every policy")
+    ran = list(dict.fromkeys(finished["policy"]))
+    if policy is not None and policy not in ran:
+        raise UamdacError(f"--policy {policy!r} did not run in this sweep (ran: {', '.join(ran)})")
+
+
 def write_sweep_figures(
     results: pd.DataFrame,
     outdir: Path,
@@ -431,12 +451,15 @@ def write_sweep_figures(
     if x is None:
         raise UamdacError("no swept key to draw against: choose one with --x")
     finished = results[results["status"] != "failed"]
+    if finished.empty:
+        raise UamdacError(f"no finished run in {RESULTS}: every run failed")
     several = finished["policy"].nunique() > 1
     rest = [k for k in swept if k != x]
     y = y or spec.get("y") or (rest[0] if rest else ("policy" if several else None))
     metrics = metric_columns(results, metrics or spec.get("metrics") or SENSITIVITY_METRICS)
     policy = policy or spec.get("policy")
     where = where or spec.get("where")
+    check_figure_options(finished, x, y, metrics, policy)
     if policy is None and y != "policy":
         policy = "dynamic" if "dynamic" in set(finished["policy"]) else finished["policy"].iloc[0]
     frame = sweep_frame(results, x, y, metrics, policy, where)
@@ -476,7 +499,7 @@ EXTRA_FIGURES = {"forecast_degradation": forecast_degradation}
 
 def main(argv: Sequence[str] | None = None) -> int:
     """``python -m uamdac.plots <sweep folder>``: redraw the sweep figures from results.parquet."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="python -m uamdac.plots",
         description="Redraw a sweep's figures from its results.parquet (no re-solve).",
     )
@@ -498,10 +521,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = dict(item.split("=", 1) for item in args.where if "=" in item)
         if len(where) != len(args.where):
             raise UamdacError(f"--where takes KEY=VALUE, got {args.where}")
+        try:
+            results = pd.read_parquet(path)
+        except Exception as exc:  # pyarrow's errors share no base class
+            raise UamdacError(f"cannot read {path}: {str(exc).strip().splitlines()[0]}") from None
         outdir = args.out or path.parent
-        outdir.mkdir(parents=True, exist_ok=True)
-        written = write_sweep_figures(pd.read_parquet(path), outdir, args.x, args.y,
-                                      args.metric, args.policy, where)  # fmt: skip
+        metrics = list(dict.fromkeys(args.metric)) if args.metric else None
+        with staged(outdir) as stage:  # every figure, or none when one fails
+            written = write_sweep_figures(results, stage, args.x, args.y, metrics, args.policy,
+                                          where)  # fmt: skip
     except UamdacError as exc:
         print(f"uamdac.plots: error: {exc}", file=sys.stderr)
         return 2

@@ -14,12 +14,14 @@ whose config and code are unchanged are skipped); delete ``outputs/paper`` for a
 
 from __future__ import annotations
 
-import argparse
 import subprocess
 import sys
 from pathlib import Path
 
 import pandas as pd
+
+from uamdac.errors import OneLineParser
+from uamdac.files import unwritable
 
 PAPER_MODE = "as_scheduled"
 """The evaluation mode of the paper's numbers (flush-blind baselines scored as written)."""
@@ -397,11 +399,15 @@ def sensitivity_section(sweep_dir: Path, figures: Path) -> list[str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m uamdac.report", description=__doc__)
+    parser = OneLineParser(prog="python -m uamdac.report", description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("outputs/paper"))
     out = parser.parse_args(argv).out
     figures = out / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
+    try:  # before the sweeps: an unwritable --out costs nothing
+        figures.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"uamdac.report: error: {unwritable(out, exc)}", file=sys.stderr)
+        return 2
     errors = []
     lines = [
         "# uamdac against the paper's Results section",
@@ -429,7 +435,13 @@ def main(argv: list[str] | None = None) -> int:
         errors += [error] if error else []
 
     report = out / "REPORT.md"
-    report.write_text("\n".join(lines))
+    try:
+        tmp = report.with_name(f".{report.name}.tmp")
+        tmp.write_text("\n".join(lines))
+        tmp.replace(report)
+    except OSError as exc:
+        print(f"uamdac.report: error: {unwritable(report, exc)}", file=sys.stderr)
+        return 2
     print(f"report: {report} (figures in {figures})")
     for error in errors:
         print(f"uamdac.report: error: {error}", file=sys.stderr)
