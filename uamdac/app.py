@@ -9,7 +9,11 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -82,35 +86,59 @@ def produce(
     return tables, [outdir / path.name for path in written]
 
 
+@contextmanager
+def noting_interrupts() -> Iterator[list[int]]:
+    """Record every Ctrl-C (SIGINT) while raising :class:`KeyboardInterrupt` as Python does, so
+    an interrupt is recognised even where a library turns it into its own error (an
+    interrupted HiGHS solve reports a failed solve). Outside the main thread: records nothing."""
+    seen: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield seen
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        seen.append(signum)
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield seen
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def execute(cfg: DictConfig | Config, outdir: Path) -> int:
     """Run one job into ``outdir``; return the process exit code: 0, :data:`EXIT_BAD_INPUT`
     for bad input (an unwritable folder included), 1 for any other failure, 130 for Ctrl-C.
     Every failure is one line on stderr and leaves no table in ``outdir``; an unexpected
     error's traceback is shown only under ``HYDRA_FULL_ERROR=1``."""
-    try:
-        config = typed_config(cfg)
-        tables, written = produce(config, outdir, sweep=False)
-    except KeyboardInterrupt:
-        print("uamdac: interrupted (Ctrl-C); no table was written", file=sys.stderr)
-        return EXIT_INTERRUPTED
-    except SolveError as exc:
-        print(f"uamdac: error: {exc}", file=sys.stderr)
-        return EXIT_FAILED
-    except UamdacError as exc:
-        print(f"uamdac: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    except Exception as exc:
-        if os.environ.get(TRACEBACK_ENV) == "1":
-            raise
-        text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-        print(
-            f"uamdac: error: unexpected {type(exc).__name__}: {text} "
-            "(HYDRA_FULL_ERROR=1 shows the traceback)",
-            file=sys.stderr,
-        )
-        return EXIT_FAILED
+    with noting_interrupts() as interrupts:
+        try:
+            config = typed_config(cfg)
+            tables, written = produce(config, outdir, sweep=False)
+        except BaseException as exc:
+            return failure(exc, interrupted=bool(interrupts))
     print(format_summary(tables.summary))
     if passengers := format_passengers(tables.summary):
         print(passengers)
     print(f"outputs: {outdir} ({', '.join(p.name for p in written)})")
     return 0
+
+
+def failure(exc: BaseException, interrupted: bool) -> int:
+    """Print the one line of a failed run and return its exit code."""
+    if interrupted or isinstance(exc, KeyboardInterrupt):
+        print("uamdac: interrupted (Ctrl-C); no table was written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UamdacError):
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED if isinstance(exc, SolveError) else EXIT_BAD_INPUT
+    if os.environ.get(TRACEBACK_ENV) == "1" or not isinstance(exc, Exception):
+        raise exc  # SystemExit and the like pass through
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    print(
+        f"uamdac: error: unexpected {type(exc).__name__}: {text} "
+        "(HYDRA_FULL_ERROR=1 shows the traceback)",
+        file=sys.stderr,
+    )
+    return EXIT_FAILED
