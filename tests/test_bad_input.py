@@ -222,6 +222,21 @@ def test_an_unwritable_run_folder_is_one_line_naming_it(tmp_path, capsys):
     assert_one_line(code, capsys.readouterr().err, 2, f"cannot write {outdir}")
 
 
+@pytest.mark.parametrize("mode", ["run", "sweep"])
+def test_a_folder_hydra_cannot_create_is_one_line_naming_it(tmp_path, mode):
+    """Hydra makes the run (or sweep) folder before any uamdac code runs; the command line
+    still ends in one line."""
+    (tmp_path / "file").write_text("not a folder")
+    where = tmp_path / "file" / "out"
+    args = (["-m", f"hydra.sweep.dir={where}", "corridor.lanes=2,4"] if mode == "sweep"
+            else [f"hydra.run.dir={where}"])  # fmt: skip
+    proc = subprocess.run(
+        [sys.executable, "-m", "uamdac", *args, "demand=profile", "policy.names=[greedy]"],
+        cwd=ROOT, capture_output=True, text=True, timeout=300,
+    )  # fmt: skip
+    assert_one_line(proc.returncode, proc.stderr, 2, f"cannot write {where}")
+
+
 def results_table() -> pd.DataFrame:
     rows = [
         {"run": run, "policy": policy, "corridor": "CC-SV", "status": "optimal",

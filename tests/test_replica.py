@@ -246,3 +246,13 @@ def test_duplicated_activity_ids_are_refused(tmp_path):
     twice = pd.concat([TRIPS, TRIPS.iloc[[1]]])
     with pytest.raises(DemandError, match=r"rows 2 and 7: activity_id 'a2' appears more than"):
         replica.read_trips(config(write(tmp_path, twice)))
+
+
+def test_demand_timezone_converts_every_zone_it_is_given(tmp_path):
+    table, _ = replica.read_trips(config(write(tmp_path, TRIPS), timezone="America/New_York"))
+    np.testing.assert_allclose(
+        table["start_minute"],
+        # a1 07:32:10 Los Angeles, a2 17:05-07:00, a3 12:00Z: three hours later in New York;
+        # a6 has neither date nor zone and is read as a New York clock
+        [10 * 60 + 32 + 10 / 60, 20 * 60 + 5, 8 * 60, 12 * 60, 27 * 60 + 30, 8 * 60 + 15.5],
+    )
