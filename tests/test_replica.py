@@ -256,3 +256,13 @@ def test_demand_timezone_converts_every_zone_it_is_given(tmp_path):
         # a6 has neither date nor zone and is read as a New York clock
         [10 * 60 + 32 + 10 / 60, 20 * 60 + 5, 8 * 60, 12 * 60, 27 * 60 + 30, 8 * 60 + 15.5],
     )
+
+
+@pytest.mark.parametrize("where", [(37.975, 122.03), (0.0, 0.0)])  # a dropped sign, a 0/0
+def test_a_trip_end_far_from_the_file_is_not_blamed_on_the_horizon(tmp_path, caplog, where):
+    wrong = TRIPS.copy()
+    wrong.loc[0, ["origin_bgrp_lat", "origin_bgrp_lng"]] = where
+    demand = replica.load(config(write(tmp_path, wrong), pc=1.0), DispatchConfig(), DAY, CC_SV)
+    counts = demand.itinerary.counts
+    assert (counts["between_regions"], counts["outside_horizon"]) == (3, 1)
+    assert "1 of 6 trips have an end more than 1000 km from the median" in caplog.text

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from uamdac.config import (
+    MAX_AIRCRAFT_PER_SLOT,
     Config,
     NoisyForecastConfig,
     OracleForecastConfig,
@@ -51,7 +52,8 @@ class Forecast:
         rest = self.day[corridor].shape[1] - start
         z = np.random.default_rng([self.seed, k, start]).standard_normal((2, rest))[:, :slots]
         sigma = self.sigma0 + self.growth_per_slot * np.arange(slots)
-        return np.floor(base * np.exp(sigma * z - sigma**2 / 2) + 0.5).astype(np.int64)
+        noisy = np.floor(base * np.exp(sigma * z - sigma**2 / 2) + 0.5)
+        return np.minimum(noisy, MAX_AIRCRAFT_PER_SLOT).astype(np.int64)  # the model's bound
 
 
 def read_forecast_file(

@@ -33,6 +33,7 @@ import pandas as pd
 
 from uamdac.config import ReplicaDemandConfig
 from uamdac.demand.files import clock_minutes, first_bad, show
+from uamdac.demand.geography import haversine_km
 from uamdac.errors import DemandError
 
 log = logging.getLogger(__name__)
@@ -48,6 +49,10 @@ TIME = (
 )
 """[date ]hh:mm[:ss] with an optional time-zone suffix (Z, ±hh[:mm], or a zone name)."""
 OFFSET = re.compile(r"^(?P<sign>[+-])(?P<h>\d{2}):?(?P<m>\d{2})?$")
+
+FAR_KM = 1000.0
+"""A trip end this far from the median of a file's trip ends is implausible: a Replica export
+covers one metropolitan study area."""
 
 COORDINATES = {
     "origin": ("origin_bgrp", "origin_bgrp_lat", "origin_bgrp_lng"),
@@ -165,40 +170,55 @@ def start_minutes(values: pd.Series, path: Path, demand: ReplicaDemandConfig) ->
 
 
 def check_coordinates(table: pd.DataFrame, path: Path) -> pd.DataFrame:
-    """Refuse a file whose coordinates are mostly out of range; otherwise blank the ends with
-    impossible coordinates (they lie outside the study area) and warn with their count."""
-    present = np.zeros(len(table), bool)
-    wrong = np.zeros(len(table), bool)
-    first: tuple[int, str, float] | None = None
-    swapped = 0
-    for bgrp, lat_col, lng_col in COORDINATES.values():
-        lat, lng = table[lat_col].to_numpy(float), table[lng_col].to_numpy(float)
-        known = ~np.isnan(lat) | ~np.isnan(lng)
-        with np.errstate(invalid="ignore"):
-            bad = known & ~((np.abs(lat) <= 90) & (np.abs(lng) <= 180))
-            swapped += int((bad & (np.abs(lng) <= 90) & (np.abs(lat) <= 180)).sum())
-        if bad.any():
-            row = first_bad(bad)
-            column = lat_col if not abs(lat[row - 1]) <= 90 else lng_col
-            value = float(table[column].iloc[row - 1])
-            if first is None or row < first[0]:
-                first = (row, column, value)
-            table.loc[bad, [lat_col, lng_col]] = np.nan
-            table[bgrp] = table[bgrp].mask(pd.Series(bad, index=table.index))
-        present |= known
-        wrong |= bad
-    if first is None:
+    """Blank the trip ends whose coordinates are impossible (out of range) or implausible
+    (more than :data:`FAR_KM` from the median of the file's trip ends: a dropped sign, a
+    swap that stays in range, a 0/0 placeholder), with a warning giving their count; refuse
+    the file when most of its trips have such an end."""
+    lat = {side: table[c[1]].to_numpy(float) for side, c in COORDINATES.items()}
+    lng = {side: table[c[2]].to_numpy(float) for side, c in COORDINATES.items()}
+    known = {side: ~np.isnan(lat[side]) | ~np.isnan(lng[side]) for side in COORDINATES}
+    with np.errstate(invalid="ignore"):
+        fits = {s: (np.abs(lat[s]) <= 90) & (np.abs(lng[s]) <= 180) for s in COORDINATES}
+    wrong = {side: known[side] & ~fits[side] for side in COORDINATES}
+    present = known["origin"] | known["destination"]
+    problems = []
+    impossible = wrong["origin"] | wrong["destination"]
+    if impossible.any():
+        row = first_bad(impossible)
+        side = "origin" if wrong["origin"][row - 1] else "destination"
+        _, lat_col, lng_col = COORDINATES[side]
+        y, x = lat[side][row - 1], lng[side][row - 1]
+        column, value = (lng_col, x) if abs(y) <= 90 else (lat_col, y)
+        hint = " (latitude and longitude look swapped)" if abs(x) <= 90 < abs(y) <= 180 else ""
+        problems.append((impossible, f"a coordinate out of range, first row {row}: {column} "
+                         f"{value:g}{hint}; latitude is in [-90, 90], longitude in "
+                         "[-180, 180]"))  # fmt: skip
+    far = {side: np.zeros(len(table), bool) for side in COORDINATES}
+    if any(fits[side].any() for side in COORDINATES):
+        centre = (
+            float(np.median(np.concatenate([lat[s][fits[s]] for s in COORDINATES]))),
+            float(np.median(np.concatenate([lng[s][fits[s]] for s in COORDINATES]))),
+        )
+        for side in COORDINATES:
+            with np.errstate(invalid="ignore"):
+                far[side] = fits[side] & (haversine_km(lat[side], lng[side], *centre) > FAR_KM)
+        distant = (far["origin"] | far["destination"]) & ~impossible
+        if distant.any():
+            problems.append((distant, f"an end more than {FAR_KM:g} km from the median of the "
+                             f"file's trip ends ({centre[0]:.2f}, {centre[1]:.2f}), first row "
+                             f"{first_bad(distant)}"))  # fmt: skip
+    if not problems:
         return table
-    row, column, value = first
-    hint = " (latitude and longitude look swapped)" if swapped >= wrong.sum() else ""
-    what = (
-        f"{int(wrong.sum())} of {int(present.sum())} trips have a coordinate out of range, "
-        f"first row {row}: {column} {value:g}{hint}; latitude is in [-90, 90], longitude in "
-        "[-180, 180]"
-    )
-    if wrong.sum() * 2 > present.sum():
-        raise DemandError(f"{path}: {what}")
-    log.warning("%s: %s; those trip ends count as outside the study area", path, what)
+    suspect = np.logical_or.reduce([mask for mask, _ in problems])
+    for mask, what in problems:
+        text = f"{int(mask.sum())} of {int(present.sum())} trips have {what}"
+        if suspect.sum() * 2 > present.sum():
+            raise DemandError(f"{path}: {text}")
+        log.warning("%s: %s; those trip ends count as outside the study area", path, text)
+    for side, (bgrp, lat_col, lng_col) in COORDINATES.items():
+        blank = wrong[side] | far[side]
+        table.loc[blank, [lat_col, lng_col]] = np.nan
+        table[bgrp] = table[bgrp].mask(pd.Series(blank, index=table.index))
     return table
 
 
