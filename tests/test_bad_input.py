@@ -93,6 +93,13 @@ NUMBERS = [
     (["demand=profile", "demand.forward.base=1e7"], {}, ["demand.forward", "1e+07"]),
     (["corridor.lanes=2000", "corridor.capacity=1000"], {}, ["corridor.lanes", "L=2000"]),
     (["demand.commuters=100000000"], {}, ["demand.commuters", "200"]),
+    (["policy.c_s=inf"], {}, ["policy.c_s", "finite", "inf"]),
+    (["forecast.sigma0=nan"], {}, ["forecast.sigma0", "finite", "nan"]),
+    (["demand=profile", "demand.forward.peaks.1.height=-inf"], {},
+     ["demand.forward.peaks[1].height", "-inf"]),
+    (["policy.c_u=1e300"], {}, ["policy.c_u", "1e+300"]),
+    (["demand=replica", "demand.path={tmp}/t.csv"], {"t.csv": trips(duration_minutes="inf")},
+     ["t.csv row 1", "duration_minutes", "inf"]),
 ]  # fmt: skip
 
 
@@ -332,6 +339,17 @@ def test_names_that_become_file_names(tmp_path, capsys, name):
     assert len(shown) == 2 and "airspace_demand_CC-SV.png" in shown
     assert set(pd.read_parquet(outdir / "metrics.parquet")["corridor"]) == {"CC-SV", name}
     assert not (tmp_path / "up.png").exists() and not any(f.startswith(".") for f in files)
+
+
+@pytest.mark.parametrize(
+    ("name", "needles"),
+    [("''", ["corridor.corridors[1].name", "empty"]), ("'A\tB'", ["control characters"])],
+)
+def test_names_that_cannot_be_shown_are_refused(tmp_path, capsys, name, needles):
+    overrides = ["demand=profile", "corridor=pair", f"corridor.corridors.1.name={name}"]
+    code, err, outdir = failed_run(tmp_path, capsys, overrides)
+    assert_one_line(code, err, 2, *needles)
+    assert not left_behind(outdir)
 
 
 # ------------------------------------------------------------------ 9. Ctrl-C on a single run

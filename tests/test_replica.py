@@ -141,7 +141,7 @@ def test_the_synthetic_day_round_trips_through_a_replica_file(tmp_path):
         (lambda t: t.assign(duration_minutes=[95, "long", 1, 1, 1, 1]),
          r"row 2: duration_minutes must be a number, got 'long'"),
         (lambda t: t.assign(duration_minutes=[95, -3, 1, 1, 1, 1]),
-         r"row 2: duration_minutes must be >= 0, got -3"),
+         r"row 2: duration_minutes must be a finite number >= 0, got -3"),
         (lambda t: t.assign(origin_bgrp_lat=[37.9, "north", 1, 1, 1, 1]),
          r"row 2: origin_bgrp_lat must be a number, got 'north'"),
         (lambda t: t.assign(destination_bgrp=["06085-5001"] * 6),

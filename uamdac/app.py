@@ -116,11 +116,11 @@ def execute(cfg: DictConfig | Config, outdir: Path) -> int:
         try:
             config = typed_config(cfg)
             tables, written = produce(config, outdir, sweep=False)
+            print(format_summary(tables.summary))
+            if passengers := format_passengers(tables.summary):
+                print(passengers)
         except BaseException as exc:
             return failure(exc, interrupted=bool(interrupts))
-    print(format_summary(tables.summary))
-    if passengers := format_passengers(tables.summary):
-        print(passengers)
     print(f"outputs: {outdir} ({', '.join(p.name for p in written)})")
     return 0
 

@@ -21,6 +21,7 @@ from uamdac.config.checks import (
     SEED_LIMIT,
     parse_clock,
     require,
+    require_finite,
     require_seed,
 )
 from uamdac.config.corridor import CorridorConfig, CorridorSpec
@@ -112,6 +113,7 @@ class Config:
 
     def validate(self) -> None:
         """Check every range a type cannot express; raise :class:`ConfigError` on the first."""
+        require_finite(self, "")
         self.horizon.validate()
         self.demand.validate()
         self.dispatch.validate()

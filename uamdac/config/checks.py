@@ -3,7 +3,10 @@ the bounds on numbers that enter the model."""
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import re
+from typing import Any
 
 from uamdac.errors import ConfigError
 
@@ -19,6 +22,10 @@ small enough that a day's sums stay exact in 64-bit integers and floats."""
 
 MAX_TRIPS = 10**7
 """The largest synthetic day (trips), so that a typo cannot exhaust memory."""
+
+MAX_WEIGHT = 1e6
+"""The largest objective weight (C_u, C_s, C_w): weights are relative, and a larger one only
+risks overflow and a solver's tolerances."""
 
 SEED_LIMIT = 2**63
 """Seeds are ``0 <= seed < 2**63``: numpy's generators take any non-negative integer, but a
@@ -46,3 +53,25 @@ def parse_clock(text: str, key: str) -> int:
     require(hours <= 24 and minutes < 60, key, f"clock time out of range: {text!r}")
     require(hours * 60 + minutes <= 24 * 60, key, f"clock time after 24:00: {text!r}")
     return hours * 60 + minutes
+
+
+def require_finite(node: Any, key: str) -> None:
+    """Every float anywhere in the config tree under ``node`` is finite: ``inf`` and ``nan``
+    pass a type check and every ``>= 0`` range (nan fails them silently elsewhere), so they
+    are refused here once, naming the key."""
+    if isinstance(node, float):
+        require(math.isfinite(node), key, f"must be a finite number, got {node}")
+    elif dataclasses.is_dataclass(node) and not isinstance(node, type):
+        for f in dataclasses.fields(node):
+            require_finite(getattr(node, f.name), f"{key}.{f.name}" if key else f.name)
+    elif isinstance(node, list | tuple):
+        for n, item in enumerate(node):
+            require_finite(item, f"{key}[{n}]")
+
+
+def require_name(name: str, key: str) -> None:
+    """A name shown in one-line messages and tables: not empty, no control characters (file
+    names are sanitised separately, :func:`uamdac.files.safe_name`)."""
+    text = str(name)
+    require(bool(text.strip()), key, "must not be empty")
+    require(text.isprintable(), key, f"must not hold control characters, got {text!r}")

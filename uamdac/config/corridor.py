@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from uamdac.config.checks import MAX_AIRCRAFT_PER_SLOT, require
+from uamdac.config.checks import MAX_AIRCRAFT_PER_SLOT, require, require_name
 
 
 @dataclass
@@ -54,6 +54,8 @@ class CorridorConfig:
         names = [spec.name for spec in self.corridors]
         require(len(set(names)) == len(names), f"{key}.corridors", f"duplicate names {names}")
         for n, spec in enumerate(self.corridors):
+            for part in ("name", "a", "b"):
+                require_name(getattr(spec, part), f"{key}.corridors[{n}].{part}")
             require(
                 spec.a != spec.b,
                 f"{key}.corridors[{n}].b",

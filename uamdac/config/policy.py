@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from uamdac.config.checks import parse_clock, require
+from uamdac.config.checks import MAX_WEIGHT, parse_clock, require
 from uamdac.config.horizon import HorizonConfig
 
 POLICY_NAMES = ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling")
@@ -145,4 +145,5 @@ class PolicyConfig:
         for weight in ("c_u", "c_s", "c_w"):
             value = getattr(self, weight)
             require(value >= 0, f"{key}.{weight}", f"weights must be >= 0, got {value}")
+            require(value <= MAX_WEIGHT, f"{key}.{weight}", f"weights must be <= 1e6, got {value}")
         self.rolling.validate(f"{key}.rolling")

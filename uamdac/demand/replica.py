@@ -117,10 +117,12 @@ def read_trips(demand: ReplicaDemandConfig) -> tuple[pd.DataFrame, Path]:
                    "destination_bgrp_lng"):  # fmt: skip
         table[column] = numbers(table[column], column, path, allow_missing=True)
     duration = numbers(table["duration_minutes"], "duration_minutes", path, allow_missing=False)
-    if (duration < 0).any():
-        row = first_bad(duration < 0)
+    bad = ~np.isfinite(duration) | (duration < 0)
+    if bad.any():
+        row = first_bad(bad)
         raise DemandError(
-            f"{path} row {row}: duration_minutes must be >= 0, got {duration[row - 1]:g}"
+            f"{path} row {row}: duration_minutes must be a finite number >= 0, "
+            f"got {duration[row - 1]:g}"
         )
     table["duration_minutes"] = duration
     if "distance_miles" in table:
