@@ -98,6 +98,9 @@ def noting_interrupts() -> Iterator[list[int]]:
 
     def handler(signum: int, frame: object) -> None:
         seen.append(signum)
+        # helper threads that the interrupt tears down (Pyomo's capture of the solver's
+        # output) would each print a traceback while the process exits: keep them quiet
+        threading.excepthook = lambda args: None
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGINT, handler)

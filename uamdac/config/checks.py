@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import re
+import zoneinfo
 from typing import Any
 
 from uamdac.errors import ConfigError
@@ -75,3 +76,12 @@ def require_name(name: str, key: str) -> None:
     text = str(name)
     require(bool(text.strip()), key, "must not be empty")
     require(text.isprintable(), key, f"must not hold control characters, got {text!r}")
+
+
+def is_time_zone(name: str) -> bool:
+    """Whether ``name`` is an IANA time zone (``America/Los_Angeles``, ``UTC``)."""
+    try:
+        zoneinfo.ZoneInfo(name)
+    except (zoneinfo.ZoneInfoNotFoundError, ValueError):
+        return False
+    return True

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import datetime
-import zoneinfo
+import re
 from dataclasses import dataclass, field
 from typing import ClassVar
 
@@ -12,6 +12,7 @@ from omegaconf import MISSING
 from uamdac.config.checks import (
     MAX_AIRCRAFT_PER_SLOT,
     MAX_TRIPS,
+    is_time_zone,
     parse_clock,
     require,
     require_seed,
@@ -250,22 +251,14 @@ class ReplicaDemandConfig(TripDemandConfig):
         require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
         if self.date is not None:
             try:
-                parsed = datetime.date.fromisoformat(str(self.date))
+                valid = re.fullmatch(r"\d{4}-\d{2}-\d{2}", str(self.date)) is not None
+                valid = valid and bool(datetime.date.fromisoformat(str(self.date)))
             except ValueError:
-                parsed = None
-            require(
-                parsed is not None and len(str(self.date)) == 10,
-                f"{key}.date",
-                f"expected a date YYYY-MM-DD, got {self.date!r}",
-            )
+                valid = False
+            require(valid, f"{key}.date", f"expected a date YYYY-MM-DD, got {self.date!r}")
         if self.timezone is not None:
-            try:
-                zoneinfo.ZoneInfo(self.timezone)
-                known = True
-            except (zoneinfo.ZoneInfoNotFoundError, ValueError):
-                known = False
             require(
-                known,
+                is_time_zone(self.timezone),
                 f"{key}.timezone",
                 f"unknown time zone {self.timezone!r} (an IANA name such as America/Los_Angeles)",
             )

@@ -25,13 +25,13 @@ from __future__ import annotations
 
 import logging
 import re
-import zoneinfo
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from uamdac.config import ReplicaDemandConfig
+from uamdac.config.checks import is_time_zone
 from uamdac.demand.files import clock_minutes, first_bad, show
 from uamdac.demand.geography import haversine_km
 from uamdac.errors import DemandError
@@ -65,15 +65,6 @@ def study_timezone(demand: ReplicaDemandConfig) -> str:
     """The zone start times are read in: ``demand.timezone``, else the network's zone (until
     the run has a network object, the bundled network's :data:`DEFAULT_TIMEZONE`)."""
     return demand.timezone or DEFAULT_TIMEZONE
-
-
-def known_zone(name: str) -> bool:
-    """Whether ``name`` is an IANA time zone (``America/Los_Angeles``, ``UTC``)."""
-    try:
-        zoneinfo.ZoneInfo(name)
-    except (zoneinfo.ZoneInfoNotFoundError, ValueError):
-        return False
-    return True
 
 
 def _bad(values: pd.Series, bad: np.ndarray, path: Path, what: str) -> None:
@@ -122,7 +113,7 @@ def local_times(values: pd.Series, path: Path, timezone: str) -> tuple[pd.Series
             utc = wall[rows] - pd.Timedelta(minutes=_offset_minutes(zone))
             local[rows] = utc.dt.tz_localize("UTC").dt.tz_convert(timezone).dt.tz_localize(None)
             continue
-        if not known_zone(zone):
+        if not is_time_zone(zone):
             _bad(values, rows, path, f"names an unknown time zone {zone!r}")
         aware = wall[rows].dt.tz_localize(zone, ambiguous="NaT", nonexistent="NaT")
         _bad(values, _mask(rows, aware.isna()), path, f"is ambiguous or does not exist in {zone}")
