@@ -1,14 +1,19 @@
 """What one Hydra job does: typed config → :func:`uamdac.pipeline.run` → files → a printed table.
 
-Bad input never escapes as a traceback: every :class:`UamdacError` becomes one line on stderr
-and a non-zero exit code, and because tables are only written after the whole run succeeded,
-a failed run leaves no table behind.
+No failure escapes as a traceback: every error (and Ctrl-C) becomes one line on stderr and a
+non-zero exit code, and because a run's tables and figures are written as one set only after
+the whole run succeeded, a failed run leaves no table behind.
 """
 
 from __future__ import annotations
 
 import logging
+import os
+import signal
 import sys
+import threading
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
@@ -17,13 +22,19 @@ from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import Config, load_config
 from uamdac.demand import AirspaceDemand
-from uamdac.errors import ConfigError, UamdacError
+from uamdac.errors import ConfigError, SolveError, UamdacError
+from uamdac.files import staged
 from uamdac.passengers import format_passengers
 from uamdac.pipeline import Tables, format_summary, run, write_tables
 
 log = logging.getLogger(__name__)
 
 EXIT_BAD_INPUT = 2
+EXIT_FAILED = 1
+EXIT_INTERRUPTED = 130
+TRACEBACK_ENV = "UAMDAC_TRACEBACK"
+"""Set to ``1`` by :func:`uamdac.__main__.cli` under ``HYDRA_FULL_ERROR=1``: unexpected
+errors then keep their traceback."""
 
 
 def one_line(exc: BaseException) -> str:
@@ -66,25 +77,72 @@ def produce(
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
     tables = run(config, demand=demand)
-    written = write_tables(tables, outdir, trip_tables=trips)
-    if figures:
-        from uamdac import plots
-        from uamdac.network import load_network
+    with staged(outdir) as stage:  # tables and figures land together, or nothing does
+        written = write_tables(tables, stage, trip_tables=trips)
+        if figures:
+            from uamdac import plots
+            from uamdac.network import load_network
 
-        written += plots.write_run_figures(tables, outdir, load_network(config.network))
-    return tables, written
+            written += plots.write_run_figures(tables, stage, load_network(config.network))
+    return tables, [outdir / path.name for path in written]
+
+
+@contextmanager
+def noting_interrupts() -> Iterator[list[int]]:
+    """Record every Ctrl-C (SIGINT) while raising :class:`KeyboardInterrupt` as Python does, so
+    an interrupt is recognised even where a library turns it into its own error (an
+    interrupted HiGHS solve reports a failed solve). Outside the main thread: records nothing."""
+    seen: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield seen
+        return
+
+    def handler(signum: int, frame: object) -> None:
+        seen.append(signum)
+        # helper threads that the interrupt tears down (Pyomo's capture of the solver's
+        # output) would each print a traceback while the process exits: keep them quiet
+        threading.excepthook = lambda args: None
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGINT, handler)
+    try:
+        yield seen
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def execute(cfg: DictConfig | Config, outdir: Path) -> int:
-    """Run one job into ``outdir``; return the process exit code."""
-    try:
-        config = typed_config(cfg)
-        tables, written = produce(config, outdir, sweep=False)
-    except UamdacError as exc:
-        print(f"uamdac: error: {exc}", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    print(format_summary(tables.summary))
-    if passengers := format_passengers(tables.summary):
-        print(passengers)
+    """Run one job into ``outdir``; return the process exit code: 0, :data:`EXIT_BAD_INPUT`
+    for bad input (an unwritable folder included), 1 for any other failure, 130 for Ctrl-C.
+    Every failure is one line on stderr and leaves no table in ``outdir``; an unexpected
+    error's traceback is shown only under ``HYDRA_FULL_ERROR=1``."""
+    with noting_interrupts() as interrupts:
+        try:
+            config = typed_config(cfg)
+            tables, written = produce(config, outdir, sweep=False)
+            print(format_summary(tables.summary))
+            if passengers := format_passengers(tables.summary):
+                print(passengers)
+        except BaseException as exc:
+            return failure(exc, interrupted=bool(interrupts))
     print(f"outputs: {outdir} ({', '.join(p.name for p in written)})")
     return 0
+
+
+def failure(exc: BaseException, interrupted: bool) -> int:
+    """Print the one line of a failed run and return its exit code."""
+    if interrupted or isinstance(exc, KeyboardInterrupt):
+        print("uamdac: interrupted (Ctrl-C); no table was written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    if isinstance(exc, UamdacError):
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        return EXIT_FAILED if isinstance(exc, SolveError) else EXIT_BAD_INPUT
+    if os.environ.get(TRACEBACK_ENV) == "1" or not isinstance(exc, Exception):
+        raise exc  # SystemExit and the like pass through
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    print(
+        f"uamdac: error: unexpected {type(exc).__name__}: {text} "
+        "(HYDRA_FULL_ERROR=1 shows the traceback)",
+        file=sys.stderr,
+    )
+    return EXIT_FAILED

@@ -1,4 +1,9 @@
-"""The one exception type a user ever sees: a one-line message naming the key, file or value."""
+"""The one exception type a user ever sees: a one-line message naming the key, file or value,
+and the argument parser of the small commands, whose errors are one line too."""
+
+import argparse
+import sys
+from typing import NoReturn
 
 
 class UamdacError(Exception):
@@ -23,3 +28,12 @@ class SweepFailed(UamdacError):
 
 class NetworkError(UamdacError):
     """A network table that cannot be read or fails a check (the message names file and row)."""
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """An :class:`argparse.ArgumentParser` whose errors (an unknown option, a missing value)
+    are one line ``<prog>: error: ...`` and exit code 2, without the usage block."""
+
+    def error(self, message: str) -> NoReturn:
+        print(f"{self.prog}: error: {message} (--help lists the options)", file=sys.stderr)
+        sys.exit(2)

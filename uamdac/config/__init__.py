@@ -16,7 +16,14 @@ from typing import Any
 from hydra.core.config_store import ConfigStore
 from omegaconf import MISSING, DictConfig, OmegaConf
 
-from uamdac.config.checks import parse_clock, require
+from uamdac.config.checks import (
+    MAX_AIRCRAFT_PER_SLOT,
+    SEED_LIMIT,
+    parse_clock,
+    require,
+    require_finite,
+    require_seed,
+)
 from uamdac.config.corridor import CorridorConfig, CorridorSpec
 from uamdac.config.demand import (
     ASSIGN_RULES,
@@ -51,7 +58,9 @@ __all__ = [
     "ASSIGN_RULES",
     "BUNDLED_NETWORKS",
     "EVALUATION_MODES",
+    "MAX_AIRCRAFT_PER_SLOT",
     "POLICY_NAMES",
+    "SEED_LIMIT",
     "AutoConfig",
     "BlockConfig",
     "Config",
@@ -81,6 +90,7 @@ __all__ = [
     "parse_clock",
     "register_configs",
     "require",
+    "require_seed",
 ]
 
 
@@ -109,6 +119,7 @@ class Config:
         """Check every range a type cannot express; raise :class:`ConfigError` on the first."""
         from uamdac.corridors import build_corridors  # reads the network's tables
 
+        require_finite(self, "")
         self.horizon.validate()
         self.network.validate()
         self.demand.validate()
@@ -127,6 +138,14 @@ class Config:
                 "forecast.path",
                 f"forecast=profile needs a second demand file here: demand="
                 f"{type(self.demand).source} has no seed to draw another day from",
+            )
+        if isinstance(self.forecast, ProfileForecastConfig) and hasattr(self.demand, "seed"):
+            seed = self.demand.seed + self.forecast.seed_offset
+            require(
+                seed < SEED_LIMIT,
+                "forecast.seed_offset",
+                f"demand.seed + forecast.seed_offset = {seed} is the forecast day's seed and "
+                "must be < 2**63",
             )
         self.solver.validate()
         self.evaluate.validate()
