@@ -223,7 +223,8 @@ def test_bay_area_is_a_real_network_with_a_hub():
 def test_transit_slots_default_to_the_flight_between_the_centroids():
     config = typed_config(compose_cfg([]))
     (corridor,) = build_corridors(config)
-    network = load_network(config.network)
+    network = load_network(config)  # a run's config or its network group
+    assert network is load_network(config.network)
     (lat_a, lon_a), (lat_b, lon_b) = network.centroid("CC"), network.centroid("SV")
     minutes = 60 * float(haversine_km(lat_a, lon_a, lat_b, lon_b)) / config.dispatch.cruise_kmh
     assert corridor.transit_slots == max(1, math.ceil(minutes / 10)) == 2

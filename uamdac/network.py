@@ -31,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from uamdac.config import NetworkConfig
+from uamdac.config import Config, NetworkConfig
 from uamdac.errors import NetworkError
 
 BUNDLED = Path(__file__).resolve().parent / "networks"
@@ -155,8 +155,11 @@ def folder_of(config: NetworkConfig) -> Path:
     return BUNDLED / config.name
 
 
-def load_network(config: NetworkConfig) -> Network:
-    """The run's network from its config group (read once per folder and file version)."""
+def load_network(config: Config | NetworkConfig) -> Network:
+    """The run's network, from a run's config or its ``network`` group (read once per folder
+    and file version)."""
+    if isinstance(config, Config):
+        config = config.network
     folder = folder_of(config)
     if not folder.is_dir():
         if config.path is not None:
