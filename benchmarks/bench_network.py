@@ -54,7 +54,11 @@ def run(repeats: int) -> list[Row]:
             ),
             repeats,
         )
-    bay_area = composed("network=bay_area")
+    runs = {name: composed(f"network={name}") for name in ("cc_sv", "bay_area")}
+    whole = {
+        name: median_seconds(lambda c=config: pipeline.run(c), max(1, repeats // 2))
+        for name, config in runs.items()
+    }
     section = "networks"
     return [
         Row(
@@ -81,8 +85,15 @@ def run(repeats: int) -> list[Row]:
         Row(
             section,
             "bay_area default run in-process",
-            median_seconds(lambda: pipeline.run(bay_area), max(1, repeats // 2)),
+            whole["bay_area"],
             "s",
             "5 policies, 2 modes, passengers; target <= 2 s",
+        ),
+        Row(
+            section,
+            "bay_area run / cc_sv run",
+            whole["bay_area"] / whole["cc_sv"],
+            "x",
+            f"147,700 vs 42,900 trips; cc_sv run {whole['cc_sv']:.3g} s here",
         ),
     ]
