@@ -144,8 +144,8 @@ def passenger_outcomes(
         frames.append(
             pd.DataFrame(
                 {
-                    "mode": labels([mode], np.zeros(n, np.int64)),
-                    "policy": labels([policy], np.zeros(n, np.int64)),
+                    "mode": mode,
+                    "policy": policy,
                     "passenger_id": trips["passenger_id"].to_numpy(),
                     "captured": captured,
                     "corridor": trips["corridor"].array,
