@@ -45,8 +45,8 @@ COLUMNS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 """Each table's (required, optional) columns."""
 DEFAULT_WEIGHT = 1.0
 DEFAULT_RADIUS_KM = 4.0
-ID = re.compile(r"^[A-Za-z0-9_.]+(?:[ _.-][A-Za-z0-9_.]+)*$")
-"""A region, vertiport or corridor id: letters, digits and inner single spaces or - _ ."""
+ID = re.compile(r"^\S(?:.*\S)?$")
+"""A vertiport or corridor id: any text that is not empty."""
 REGION_ID = re.compile(r"^[A-Za-z0-9_]+$")
 """A region id: it is written in direction labels (``CC->SV``) and file names."""
 EARTH_RADIUS_KM = 6371.0088
@@ -221,7 +221,7 @@ class _Rows:
         seen: dict[str, int] = {}
         for row, value in enumerate(values, 1):
             if not pattern.match(value):
-                rule = "letters, digits and _" if pattern is REGION_ID else "a non-empty name"
+                rule = "letters, digits and _" if pattern is REGION_ID else "a name, not empty"
                 raise self.fail(row, column, f"must be {rule}", value)
             if value in seen:
                 raise self.fail(row, column, f"repeats row {seen[value]}", value)
