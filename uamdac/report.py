@@ -33,6 +33,8 @@ from pathlib import Path
 import pandas as pd
 
 from uamdac import provenance
+from uamdac.errors import OneLineParser
+from uamdac.files import unwritable
 
 PAPER_MODE = "as_scheduled"
 """The evaluation mode of the paper's numbers (flush-blind baselines scored as written)."""
@@ -763,7 +765,7 @@ def write_calibration(path: Path, rows: list[Row]) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="python -m uamdac.report",
         description=__doc__,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -773,7 +775,11 @@ def main(argv: list[str] | None = None) -> int:
                         "(default: outputs/paper)")  # fmt: skip
     out = parser.parse_args(argv).out
     figures = out / "figures"
-    figures.mkdir(parents=True, exist_ok=True)
+    try:  # before the sweeps: an unwritable --out costs nothing
+        figures.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        print(f"uamdac.report: error: {unwritable(out, exc)}", file=sys.stderr)
+        return 2
     comparison = ["corridor.lanes=6", "corridor.capacity=6", "corridor.tau=2", "demand.pc=0.3",
                   "evaluate.figures=false", "evaluate.trip_tables=true"]  # fmt: skip
     run_dirs = {rule: out / ("comparison" if rule == RULES[0] else f"comparison_{rule}")
@@ -828,8 +834,18 @@ def main(argv: list[str] | None = None) -> int:
         "",
     ]
     report = out / "REPORT.md"
-    report.write_text("\n".join(head + body))
-    write_calibration(out / "calibration.json", rows)
+    calibration_file = out / "calibration.json"
+    try:
+        for path, write in (
+            (report, lambda p: p.write_text("\n".join(head + body))),
+            (calibration_file, lambda p: write_calibration(p, rows)),
+        ):
+            tmp = path.with_name(f".{path.name}.tmp")
+            write(tmp)
+            tmp.replace(path)
+    except OSError as exc:
+        print(f"uamdac.report: error: {unwritable(report, exc)}", file=sys.stderr)
+        return 2
     print(f"report: {report} ({passed} of {checked} checks pass; figures in {figures})")
     for error in errors.values():
         print(f"uamdac.report: error: {error}", file=sys.stderr)

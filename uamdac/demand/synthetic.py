@@ -37,6 +37,7 @@ import numpy as np
 import pandas as pd
 
 from uamdac.config import DispatchConfig, SyntheticDemandConfig
+from uamdac.config.checks import MAX_TRIPS
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import AirspaceDemand
 from uamdac.demand.geography import haversine_km, zones
@@ -105,6 +106,12 @@ def flows_of(network: Network, scale: float) -> pd.DataFrame:
         flows[column] = np.round(flows[column].to_numpy(float) * scale).astype(np.int64)
     if flows["commuters"].sum() + flows["other_trips"].sum() == 0:
         raise DemandError(f"{path}: the day has no trip (every commuters and other_trips is 0)")
+    trips = 2 * int(flows["commuters"].sum()) + int(flows["other_trips"].sum())
+    if trips > MAX_TRIPS:
+        raise DemandError(
+            f"demand.scale: {scale} makes a day of {trips} trips from {path}, above the bound "
+            f"{MAX_TRIPS}"
+        )
     return flows
 
 
