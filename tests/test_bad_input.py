@@ -337,7 +337,7 @@ def pair_network(tmp_path: Path, name: str) -> str:
     return f"network.path={folder}"
 
 
-@pytest.mark.parametrize("name", ["TV SF", "TV.SF", "tv_sf.2", ".hidden"])
+@pytest.mark.parametrize("name", ["TV SF", "A/B", "../up", "a b:c*?", ".hidden", "O'Hare"])
 def test_names_that_become_file_names(tmp_path, capsys, name):
     """A corridor's name is sanitised in its figures' file names and kept in its tables."""
     outdir = tmp_path / "run"
@@ -347,11 +347,12 @@ def test_names_that_become_file_names(tmp_path, capsys, name):
     assert all(p.parent == outdir for p in outdir.rglob("*"))  # nothing escaped or nested
     shown = [f for f in files if f.startswith("airspace_demand_")]
     assert len(shown) == 2 and "airspace_demand_CC-SV.png" in shown
-    assert all(" " not in f for f in files)
+    assert all(" " not in f and "/" not in f for f in files)
+    assert not (tmp_path / "up.png").exists() and not any(f.startswith(".") for f in files)
     assert set(pd.read_parquet(outdir / "metrics.parquet")["corridor"]) == {"CC-SV", name}
 
 
-@pytest.mark.parametrize("name", ["A/B", "../up", "", "A\tB", "a b:c*?"])
+@pytest.mark.parametrize("name", ["", "A\tB", "A\x07B"])
 def test_names_that_cannot_be_shown_or_filed_are_refused(tmp_path, capsys, name):
     """Unsafe corridor names are refused up front, naming the table and its row."""
     overrides = ["demand=profile", pair_network(tmp_path, name)]

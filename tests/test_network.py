@@ -435,7 +435,8 @@ def edit(table: str, line: int, text: str | None) -> dict[str, list[str]]:
         ("vertiports.csv", 3, "Downtown San Antonio,SAT,north,-98.4936,1.2,",
          r"vertiports.csv row 3: lat must be a number, got 'north'$"),
         ("vertiports.csv", 3, ",SAT,29.4241,-98.4936,1.2,",
-         r"vertiports.csv row 3: vertiport must be a name, not empty, got ''$"),
+         r"vertiports.csv row 3: vertiport must be a name, not empty, without control "
+         r"characters, got ''$"),
         ("vertiports.csv", 3, "Round Rock,SAT,29.4241,-98.4936,1.2,",
          r"vertiports.csv row 3: vertiport repeats row 2, got 'Round Rock'$"),
         ("vertiports.csv", 3, "Downtown San Antonio,SAT,29.4241,-98.4936,1.2,48113",

@@ -45,8 +45,9 @@ COLUMNS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
 """Each table's (required, optional) columns."""
 DEFAULT_WEIGHT = 1.0
 DEFAULT_RADIUS_KM = 4.0
-ID = re.compile(r"^\S(?:.*\S)?$")
-"""A vertiport or corridor id: any text that is not empty."""
+ID = re.compile(r"^[^\x00-\x1f\x7f\s](?:[^\x00-\x1f\x7f]*[^\x00-\x1f\x7f\s])?$")
+"""A vertiport or corridor id: any text that is not empty, without control characters and
+without white space at its ends (figure file names sanitise it, tables keep it)."""
 REGION_ID = re.compile(r"^[A-Za-z0-9_]+$")
 """A region id: it is written in direction labels (``CC->SV``) and file names."""
 EARTH_RADIUS_KM = 6371.0088
@@ -221,7 +222,11 @@ class _Rows:
         seen: dict[str, int] = {}
         for row, value in enumerate(values, 1):
             if not pattern.match(value):
-                rule = "letters, digits and _" if pattern is REGION_ID else "a name, not empty"
+                rule = (
+                    "letters, digits and _"
+                    if pattern is REGION_ID
+                    else "a name, not empty, without control characters"
+                )
                 raise self.fail(row, column, f"must be {rule}", value)
             if value in seen:
                 raise self.fail(row, column, f"repeats row {seen[value]}", value)
