@@ -206,6 +206,10 @@ CATEGORICAL = frozenset(name for name, column in COLUMNS.items() if column.unit 
 """Low-cardinality text columns, written as categoricals."""
 
 
+STR = pd.StringDtype(na_value=np.nan)
+"""pandas' one string dtype (``str``: missing values are NaN)."""
+
+
 def documented(name: str) -> bool:
     """Whether ``name`` has an entry (a config column is documented by its prefix)."""
     return name in COLUMNS or name.startswith(CONFIG_PREFIXES)
@@ -235,10 +239,14 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
         if not _is_text(series):
             continue
         if categorical:
-            text = series.astype(pd.StringDtype(na_value=np.nan))
-            out[name] = pd.Categorical(text, categories=pd.unique(text.dropna()))
+            if series.dtype != STR:  # object text or pd.NA strings: one string dtype first
+                series = series.astype(STR)
+            coded = series.astype("category")  # sorted categories; reorder by first appearance
+            codes = coded.cat.codes.to_numpy()
+            first = pd.unique(codes[codes >= 0])
+            out[name] = coded.cat.reorder_categories(coded.cat.categories[first])
         else:
-            out[name] = series.astype(pd.StringDtype(na_value=np.nan))
+            out[name] = series.astype(STR)
     out.attrs = dict(frame.attrs)
     return out
 
