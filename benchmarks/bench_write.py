@@ -1,0 +1,45 @@
+"""Writing a run's tables: the conform step (uamdac.columns.conform) and the parquet files of
+the default day with its trip tables, against a plain ``DataFrame.to_parquet`` of the same
+frames (measured side by side)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from hydra import compose, initialize_config_dir
+
+from benchmarks import Row, median_seconds
+from uamdac import columns, provenance
+from uamdac.app import typed_config
+from uamdac.config import register_configs
+from uamdac.pipeline import run as run_day
+from uamdac.pipeline import write_tables
+
+CONF = Path(__file__).resolve().parents[1] / "conf"
+
+
+def run(repeats: int) -> list[Row]:
+    register_configs()
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        config = typed_config(compose(config_name="config"))
+    tables = run_day(config)
+    frames = tables.files()
+    info = provenance.record(provenance.config_hash(config), provenance.now())
+    rows = sum(len(f) for f in frames.values())
+    with tempfile.TemporaryDirectory() as folder:
+        out = Path(folder)
+        ours = median_seconds(lambda: write_tables(tables, out, metadata=info), repeats)
+        plain = median_seconds(
+            lambda: [f.to_parquet(out / f"{n}.plain.parquet", index=False)
+                     for n, f in frames.items()],
+            repeats,
+        )  # fmt: skip
+    conform = median_seconds(lambda: [columns.conform(f) for f in frames.values()], repeats)
+    section = f"writing the default day's tables ({rows:,} rows, trip tables on)"
+    return [
+        Row(section, "conform step alone", conform, "s", "categoricals, one str dtype"),
+        Row(section, "write_tables (conform + parquet + provenance)", ours, "s", "staged set"),
+        Row(section, "plain DataFrame.to_parquet", plain, "s", "same frames"),
+        Row(section, "write_tables / plain", ours / plain, "x", "measured side by side"),
+    ]
