@@ -12,6 +12,15 @@ from conftest import ROOT
 from uamdac import columns
 
 
+def test_the_api_reference_lists_every_module():
+    listed = set((ROOT / "docs" / "api.rst").read_text().split())
+    for path in (ROOT / "uamdac").rglob("*.py"):
+        module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+        module = module.removesuffix(".__init__")
+        if module not in ("uamdac", "uamdac.__main__"):
+            assert module in listed, f"{module}: add it to docs/api.rst"
+
+
 @pytest.mark.slow
 def test_the_docs_build_with_warnings_as_errors(tmp_path):
     out = tmp_path / "html"
