@@ -20,7 +20,7 @@ release = version = __version__
 
 extensions = ["myst_parser", "sphinx.ext.autodoc", "sphinx.ext.viewcode"]
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
-exclude_patterns = ["_build", "_generated/.gitkeep"]
+exclude_patterns = ["_build"]
 myst_heading_anchors = 3
 myst_enable_extensions = ["colon_fence"]
 html_theme = "alabaster"
@@ -28,7 +28,6 @@ html_static_path: list[str] = []
 autodoc_member_order = "bysource"
 autodoc_typehints = "description"
 autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": True}
-suppress_warnings = ["myst.xref_missing"]
 
 
 def escape_bars(app, what, name, obj, options, lines):
@@ -43,10 +42,9 @@ def setup(app):
     app.connect("autodoc-process-docstring", escape_bars)
 
 
-# the column dictionary: one source in the code, written here before the build reads it
-generated = HERE / "_generated"
-generated.mkdir(exist_ok=True)
-page = generated / "columns.md"
+# the column dictionary: one source in the code (uamdac/columns.py), rewritten here before the
+# build reads it (committed too, so it reads on the forge; a test fails when it is stale)
+page = HERE / "columns.md"
 text = columns.markdown() + "\n"
 if not page.is_file() or page.read_text() != text:
     page.write_text(text)

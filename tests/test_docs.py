@@ -12,6 +12,11 @@ from conftest import ROOT
 from uamdac import columns
 
 
+def test_the_column_page_is_generated_from_the_code():
+    page = (ROOT / "docs" / "columns.md").read_text()
+    assert page == columns.markdown() + "\n", "stale: run make docs (it rewrites docs/columns.md)"
+
+
 def test_the_api_reference_lists_every_module():
     listed = set((ROOT / "docs" / "api.rst").read_text().split())
     for path in (ROOT / "uamdac").rglob("*.py"):
