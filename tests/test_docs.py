@@ -3,6 +3,7 @@ with the API reference and the column dictionary generated from the code."""
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 
@@ -41,3 +42,28 @@ def test_the_docs_build_with_warnings_as_errors(tmp_path):
     page = (out / "columns.html").read_text()
     for name in columns.COLUMNS:
         assert name in page, name
+
+
+def slug(heading: str) -> str:
+    """The anchor of a Markdown heading (GitHub's and myst-parser's rule)."""
+    text = re.sub(r"[^\w\- ]", "", heading.strip().lower())
+    return text.replace(" ", "-")
+
+
+def anchors(path) -> set[str]:
+    text = re.sub(r"(?ms)^```.*?^```", "", path.read_text())  # headings inside code are not
+    return {slug(m) for m in re.findall(r"(?m)^#{1,6} (.+)$", text)}
+
+
+def test_every_link_of_the_readme_and_the_docs_pages_resolves():
+    pages = [ROOT / "README.md", ROOT / "CONTRIBUTING.md", *(ROOT / "docs").glob("*.md")]
+    for page in pages:
+        text = re.sub(r"(?ms)^```.*?^```", "", page.read_text())
+        for target in re.findall(r"\]\(([^)\s]+)\)", text):
+            if re.match(r"[a-z]+:", target):
+                continue  # an external address
+            file, _, anchor = target.partition("#")
+            path = (page.parent / file) if file else page
+            assert path.exists(), f"{page.name}: link to missing {target}"
+            if anchor and path.suffix == ".md":
+                assert anchor in anchors(path), f"{page.name}: no heading for {target}"
