@@ -122,7 +122,9 @@ def test_every_constraint_family_is_registered_and_documented():
     for name, equation in [
         ("physical_capacity", "(2)"),
         ("lane_evolution", "(3)"),
-        ("goal_programming", "(5)"),
+        ("served_shortfall", "(5)"),
+        ("served_waste", "(5)"),
+        ("terminal_capacity", "terminal"),
         ("Z", "(1)"),
     ]:
         component = getattr(MODEL, name)
@@ -141,7 +143,8 @@ def test_every_constraint_family_is_registered_and_documented():
     )
     assert len(instance.physical_capacity) == 4
     assert len(instance.lane_evolution) == 8
-    assert len(instance.goal_programming) == 8
+    assert len(instance.served_shortfall) == len(instance.served_waste) == 8
+    assert len(instance.terminal_capacity) == 0  # no finite region
 
 
 def test_no_incumbent_within_the_time_limit_is_a_clear_error():

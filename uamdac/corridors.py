@@ -58,6 +58,9 @@ class Corridor:
     lanes: int
     capacity: int
     tau: int
+    transit_slots: int = 1
+    """δ_e: slots from a flight's entry at one end of the corridor to its arrival at the other
+    end, where it counts against the destination region's terminal capacity."""
     y0: tuple[int, int] = (0, 0)
     history: tuple[int, ...] = ()
 

@@ -16,6 +16,12 @@ is the next slot's pair (y_ij, y_ji) with y_ij + y_ji <= L: (L+1)(L+2)/2 of them
 An edge (state, decision) is feasible when (2) holds at the new slot; it costs C_s d, and the
 new slot's pair costs C_u s + C_w w in both directions, which depends on the target only.
 
+A price p_d,t on each served aircraft (the decomposition's Lagrangian subproblem, DESIGN
+"Solving it") keeps this closed form: with s = F - x and w = K y - x, slot t of direction d
+costs C_u F + C_w K y + (p - C_u - C_w) x for 0 <= x <= min(F, K y), so x = min(F, K y) when
+p <= C_u + C_w and x = 0 otherwise (:func:`priced_served`), and the slot cost still depends on
+the target pair only.
+
 The edges depend on (L, tau) alone, so they are built once per pair and cached; a solve is then
 one gather + add + segmented minimum (``np.minimum.reduceat`` over edges sorted by target) per
 slot, and a backward pass that re-derives the argmin of the chosen target only.
@@ -134,13 +140,33 @@ def transition_table(lanes: int, tau: int) -> Transitions:
     return table
 
 
-def slot_costs(F: np.ndarray, capacity: int, decisions: np.ndarray, w: Weights) -> np.ndarray:
-    """(T, D): C_u s + C_w w of (5) summed over both directions, for every pair of lanes."""
+def slot_costs(
+    F: np.ndarray,
+    capacity: int,
+    decisions: np.ndarray,
+    w: Weights,
+    price: np.ndarray | None = None,
+) -> np.ndarray:
+    """(T, D): C_u s + C_w w of (5) summed over both directions, for every pair of lanes; with
+    ``price`` (shape (2, T)) plus price x at the best served x of each direction."""
     supplied = capacity * decisions.T[:, None, :]  # (2, 1, D)
     demand = np.asarray(F, dtype=np.float64)[:, :, None]  # (2, T, 1)
-    shortfall = np.maximum(demand - supplied, 0.0).sum(axis=0)
-    waste = np.maximum(supplied - demand, 0.0).sum(axis=0)
-    return w.c_u * shortfall + w.c_w * waste
+    if price is None:
+        shortfall = np.maximum(demand - supplied, 0.0).sum(axis=0)
+        waste = np.maximum(supplied - demand, 0.0).sum(axis=0)
+        return w.c_u * shortfall + w.c_w * waste
+    gain = np.minimum(np.asarray(price, dtype=np.float64) - w.c_u - w.c_w, 0.0)[:, :, None]
+    cost = w.c_u * demand + w.c_w * supplied + gain * np.minimum(demand, supplied)
+    return cost.sum(axis=0)
+
+
+def priced_served(
+    F: np.ndarray, y: np.ndarray, capacity: int, w: Weights, price: np.ndarray
+) -> np.ndarray:
+    """The served x of the priced subproblem for lanes y, shape (2, T): min(F, K y) where the
+    price is at most C_u + C_w (serving pays; a tie serves), 0 where it is above."""
+    served = np.minimum(np.asarray(F, dtype=np.int64), capacity * np.asarray(y, dtype=np.int64))
+    return np.where(np.asarray(price) <= w.c_u + w.c_w, served, 0)
 
 
 class DpBackend:
@@ -170,9 +196,16 @@ class DpBackend:
         """Whether the corridor's state space is within the bound."""
         return transitions(corridor.lanes, corridor.tau) <= self.max_transitions
 
-    def solve(self, corridor: Corridor, F: np.ndarray, weights: Weights) -> CorridorSolution:
-        """The optimal schedule and objective (1); :class:`SolveError` if (2) cannot hold at
-        the first slot (the initial lanes and history leave no feasible schedule)."""
+    def solve(
+        self,
+        corridor: Corridor,
+        F: np.ndarray,
+        weights: Weights,
+        price: np.ndarray | None = None,
+    ) -> CorridorSolution:
+        """The optimal schedule and objective (1) (plus price x with a ``price`` of shape
+        (2, T) on each served aircraft); :class:`SolveError` if (2) cannot hold at the first
+        slot (the initial lanes and history leave no feasible schedule)."""
         if not self.accepts(corridor):
             raise ConfigError(
                 f"solver.max_transitions: corridor {corridor.name} (L={corridor.lanes}, "
@@ -183,7 +216,7 @@ class DpBackend:
         started = time.perf_counter()
         table = transition_table(corridor.lanes, corridor.tau)
         built = time.perf_counter()
-        y, objective = run_dp(table, corridor, np.asarray(F), weights)
+        y, objective = run_dp(table, corridor, np.asarray(F), weights, price)
         solved = time.perf_counter()
         result = SolveResult(
             solver=self.name,
@@ -227,11 +260,15 @@ def first_slot(table: Transitions, corridor: Corridor, cost: np.ndarray, w: Weig
 
 
 def run_dp(
-    table: Transitions, corridor: Corridor, F: np.ndarray, w: Weights
+    table: Transitions,
+    corridor: Corridor,
+    F: np.ndarray,
+    w: Weights,
+    price: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float]:
     """Forward pass V_t(state) = min cost of slots 1..t ending in it, then the backward pass."""
     slots = F.shape[1]
-    cost = slot_costs(F, corridor.capacity, table.decisions, w)  # (T, D)
+    cost = slot_costs(F, corridor.capacity, table.decisions, w, price)  # (T, D)
     edge_cost = w.c_s * table.deactivated
     values = np.empty((slots, len(table.states)))
     values[0] = first_slot(table, corridor, cost, w)

@@ -1,8 +1,11 @@
 """The common, policy-agnostic evaluator (paper §"Evaluation Metrics", DESIGN §5).
 
 It never trusts a policy's own numbers: everything is recomputed from the schedule y and the
-demand F. Per corridor, direction and slot: capacity K·y, served min(F, K·y), shortfall
-max(0, F − K·y), waste max(0, K·y − F), activations and deactivations against the previous
+demand F. Per corridor, direction and slot: capacity K·y, served x by the one served-flight
+rule of every policy (:func:`uamdac.coupling.served_flights`: min(F, K·y) where no terminal
+capacity is finite, else the largest total the terminal rows admit within it), shortfall
+F − x split into lane shortfall max(0, F − K·y) and terminal shortfall min(F, K·y) − x,
+waste K·y − x, activations and deactivations against the previous
 slot (y0 before the first), and per corridor and slot the lanes still flushing and by how much
 the slot breaks the flush budget (2). Mean utilization is the mean of served/(K·y) over slots
 with y > 0, i.e. the paper's F/(K·y) capped at 1.
@@ -18,12 +21,13 @@ import pandas as pd
 
 from uamdac.config import EVALUATION_MODES
 from uamdac.corridors import Corridor, Horizon
+from uamdac.coupling import served_flights
 from uamdac.results import Weights
 
 SLOT_COLUMNS = (
     "mode", "policy", "corridor", "direction", "slot", "time", "lanes", "activated",
-    "deactivated", "capacity", "demand", "served", "shortfall", "waste", "flushing",
-    "flush_excess",
+    "deactivated", "capacity", "demand", "served", "shortfall", "lane_shortfall",
+    "terminal_shortfall", "waste", "flushing", "flush_excess",
 )  # fmt: skip
 
 
@@ -89,10 +93,15 @@ def enforce_flush(y: np.ndarray, corridor: Corridor) -> np.ndarray:
     return realized
 
 
-def score_corridor(y: np.ndarray, F: np.ndarray, corridor: Corridor) -> dict[str, np.ndarray]:
-    """Per-slot arrays for one corridor; direction-level arrays have shape (2, T)."""
+def score_corridor(
+    y: np.ndarray, F: np.ndarray, corridor: Corridor, served: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
+    """Per-slot arrays for one corridor; direction-level arrays have shape (2, T). ``served``
+    is the served-flight rule's x (default min(F, K y): no finite terminal capacity)."""
     y = np.asarray(y, dtype=np.int64)
     capacity = corridor.capacity * y
+    lane_served = np.minimum(F, capacity)
+    served = lane_served if served is None else served
     activated, deactivated = lane_events(y, corridor.y0)
     flushing = flushing_lanes(deactivated.sum(axis=0), corridor)
     return {
@@ -101,9 +110,11 @@ def score_corridor(y: np.ndarray, F: np.ndarray, corridor: Corridor) -> dict[str
         "deactivated": deactivated,
         "capacity": capacity,
         "demand": F,
-        "served": np.minimum(F, capacity),
-        "shortfall": np.maximum(F - capacity, 0),
-        "waste": np.maximum(capacity - F, 0),
+        "served": served,
+        "shortfall": F - served,
+        "lane_shortfall": F - lane_served,
+        "terminal_shortfall": lane_served - served,
+        "waste": capacity - served,
         "flushing": np.broadcast_to(flushing, y.shape),
         "flush_excess": np.broadcast_to(
             np.maximum(y.sum(axis=0) + flushing - corridor.lanes, 0), y.shape
@@ -118,20 +129,25 @@ def slot_table(
     corridors: tuple[Corridor, ...],
     horizon: Horizon,
     mode: str = "as_scheduled",
+    capacity: dict[str, int] | None = None,
 ) -> pd.DataFrame:
     """The tidy per-slot table of one policy in one evaluation mode (rows of
     ``schedule.parquet``): ``as_scheduled`` scores y as written (the paper), ``flush_enforced``
-    scores :func:`enforce_flush` of y."""
+    scores :func:`enforce_flush` of y; ``capacity`` holds the finite terminal capacities
+    (region -> operations per slot) that the served-flight rule respects."""
     if mode not in EVALUATION_MODES:
         raise ValueError(f"unknown evaluation mode {mode!r}")
     slots = np.arange(horizon.slots)
     clock = horizon.clock(slots)
+    lanes = {c.name: np.asarray(y[c.name], dtype=np.int64) for c in corridors}
+    if mode == "flush_enforced":
+        lanes = {c.name: enforce_flush(lanes[c.name], c) for c in corridors}
+    served = served_flights(corridors, lanes, F, capacity) if capacity else {}
     parts = []
     for corridor in corridors:
-        lanes = y[corridor.name]
-        if mode == "flush_enforced":
-            lanes = enforce_flush(lanes, corridor)
-        scored = score_corridor(lanes, F[corridor.name], corridor)
+        scored = score_corridor(
+            lanes[corridor.name], F[corridor.name], corridor, served.get(corridor.name)
+        )
         for d, label in enumerate(corridor.directions):
             parts.append(
                 pd.DataFrame(
@@ -150,14 +166,16 @@ def slot_table(
 
 
 def aggregate(slots: pd.DataFrame, by: list[str], weights: Weights) -> pd.DataFrame:
-    """Totals per group: demand, served, shortfall, shortfall_rate, waste, activations,
-    deactivations, mean_utilization, flush_violations (corridor-slots over budget), objective."""
+    """Totals per group: demand, served, shortfall (lane_shortfall + terminal_shortfall),
+    shortfall_rate, waste, activations, deactivations, mean_utilization, flush_violations
+    (corridor-slots over budget), objective."""
     active = slots[slots["lanes"] > 0]
     utilization = (active["served"] / active["capacity"]).groupby([active[c] for c in by]).mean()
     over = slots[slots["flush_excess"] > 0].drop_duplicates([*by, "corridor", "slot"])
     sums = slots.groupby(by)[
-        ["demand", "served", "shortfall", "waste", "activated", "deactivated"]
-    ].sum()
+        ["demand", "served", "shortfall", "lane_shortfall", "terminal_shortfall", "waste",
+         "activated", "deactivated"]
+    ].sum()  # fmt: skip
     out = sums.rename(columns={"activated": "activations", "deactivated": "deactivations"})
     out["shortfall_rate"] = (out["shortfall"] / out["demand"].replace(0, np.nan)).fillna(0.0)
     out["mean_utilization"] = utilization.reindex(out.index)

@@ -1,10 +1,17 @@
-"""The lane-allocation MILP of the paper, eqs. (1)-(3) and (5), as a Pyomo AbstractModel.
+"""The lane-allocation MILP of the paper, eqs. (1)-(3) and (5), over a corridor set E coupled
+by terminal capacity (DESIGN "The coupled MILP"), as a Pyomo AbstractModel.
 
 Sets: E (corridors), D = {ij, ji} (the two directions of each corridor: a→b and b→a),
-T = {1, ..., |T|} (slots) and H = {1-n_H, ..., 0} (slots before the horizon whose
-deactivations may still be flushing). Parameters: L, K, tau per corridor; F per corridor,
-direction and slot; the initial lanes y0 and the deactivation history v_hist; the weights
-C_u, C_s, C_w. Variables: y, v, a integer >= 0; s, w continuous >= 0.
+T = {1, ..., |T|} (slots), H = {1-n_H, ..., 0} (slots before the horizon whose
+deactivations may still be flushing) and R (regions with a finite terminal capacity).
+Parameters: L, K, tau, the end regions and the transit slots delta per corridor; F per
+corridor, direction and slot; the initial lanes y0 and the deactivation history v_hist; the
+weights C_u, C_s, C_w; the terminal capacity C per region of R; a price per served aircraft
+(zero except in the decomposition's priced subproblems). Variables: y, v, a, x (served
+aircraft) integer >= 0; s, w continuous >= 0.
+
+With R empty (every terminal unlimited) the served-flight rows give x = min(F, K y) at the
+optimum and the model is exactly the paper's, corridor by corridor.
 
 The model is built once (module level, it is only a recipe) and instantiated from data;
 :class:`HighsBackend` keeps one instance and one persistent HiGHS per shape (T, tau, n_H) and
@@ -13,8 +20,8 @@ only pushes new data into it when a later corridor or run has the same shape.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
-import math
 import time
 
 import numpy as np
@@ -24,7 +31,7 @@ from pyomo.contrib.solver.solvers.highs import Highs
 
 from uamdac.corridors import Corridor
 from uamdac.errors import SolveError
-from uamdac.results import CorridorSolution, SolveResult, Weights
+from uamdac.results import CorridorSolution, SolveResult, Weights, relative_gap
 
 log = logging.getLogger(__name__)
 
@@ -47,6 +54,7 @@ def define_sets(m: pyo.AbstractModel) -> None:
         ordered=True,
         doc="slots before the horizon, k <= 0",
     )
+    m.R = pyo.Set(initialize=(), doc="regions with a finite terminal capacity")
 
 
 def define_parameters(m: pyo.AbstractModel) -> None:
@@ -60,10 +68,17 @@ def define_parameters(m: pyo.AbstractModel) -> None:
     m.C_u = pyo.Param(within=pyo.NonNegativeReals, mutable=True, default=1.0)
     m.C_s = pyo.Param(within=pyo.NonNegativeReals, mutable=True, default=0.1)
     m.C_w = pyo.Param(within=pyo.NonNegativeReals, mutable=True, default=0.01)
+    m.origin = pyo.Param(m.E, within=pyo.Any, default="", doc="region a of each corridor")
+    m.destination = pyo.Param(m.E, within=pyo.Any, default="", doc="region b of each corridor")
+    m.delta = pyo.Param(m.E, within=pyo.PositiveIntegers, default=1, doc="transit slots δ_e")
+    m.C = pyo.Param(m.R, within=pyo.NonNegativeIntegers, doc="terminal operations per slot C_r")
+    m.price = pyo.Param(m.E, m.D, m.T, within=pyo.Reals, mutable=True, default=0,
+                        doc="price on a served aircraft (Lagrangian subproblems only)")  # fmt: skip
 
 
 def define_variables(m: pyo.AbstractModel) -> None:
-    """y (active lanes), v (deactivated), a (activated) integer; s (shortfall), w (waste) >= 0."""
+    """y (active lanes), v (deactivated), a (activated), x (served aircraft) integer;
+    s (shortfall), w (waste) >= 0."""
 
     def lane_bounds(m, e, d, t):
         return (0, m.L[e])
@@ -71,6 +86,7 @@ def define_variables(m: pyo.AbstractModel) -> None:
     m.y = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeIntegers, bounds=lane_bounds)
     m.v = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeIntegers, bounds=lane_bounds)
     m.a = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeIntegers, bounds=lane_bounds)
+    m.x = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeIntegers)
     m.s = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeReals)
     m.w = pyo.Var(m.E, m.D, m.T, within=pyo.NonNegativeReals)
 
@@ -99,21 +115,66 @@ def add_lane_evolution(m: pyo.AbstractModel) -> None:
     m.lane_evolution = pyo.Constraint(m.E, m.D, m.T, rule=rule, doc="eq. (3)")
 
 
-def add_goal_programming(m: pyo.AbstractModel) -> None:
-    """Eq. (5), over E x D x T: K y_t - F_t = w_t - s_t (replaces the pair of inequalities (4))."""
+def add_served_flights(m: pyo.AbstractModel) -> None:
+    """Eq. (5) split at the served aircraft x, over E x D x T: s_t = F_t - x_t (the shortfall
+    is the demand not served) and w_t = K y_t - x_t (the waste is the capacity not used).
 
-    def rule(m, e, d, t):
-        return m.K[e] * m.y[e, d, t] - m.F[e, d, t] == m.w[e, d, t] - m.s[e, d, t]
+    With s, w >= 0 these carry 0 <= x <= F and x <= K y, and subtracting them gives (5):
+    K y_t - F_t = w_t - s_t. Without a terminal row x = min(F, K y) is optimal, which is the
+    paper's s = max(0, F - K y), w = max(0, K y - F)."""
 
-    m.goal_programming = pyo.Constraint(m.E, m.D, m.T, rule=rule, doc="eq. (5)")
+    def shortfall(m, e, d, t):
+        return m.s[e, d, t] == m.F[e, d, t] - m.x[e, d, t]
+
+    def waste(m, e, d, t):
+        return m.w[e, d, t] == m.K[e] * m.y[e, d, t] - m.x[e, d, t]
+
+    m.served_shortfall = pyo.Constraint(m.E, m.D, m.T, rule=shortfall, doc="eq. (5): s = F - x")
+    m.served_waste = pyo.Constraint(m.E, m.D, m.T, rule=waste, doc="eq. (5): w = K y - x")
+
+
+def leaving(m: pyo.Model, r: str) -> list[tuple[str, str]]:
+    """The (corridor, direction) pairs whose flights depart from region r."""
+    return [(e, "ij") for e in m.E if m.origin[e] == r] + [
+        (e, "ji") for e in m.E if m.destination[e] == r
+    ]
+
+
+def entering(m: pyo.Model, r: str) -> list[tuple[str, str]]:
+    """The (corridor, direction) pairs whose flights arrive at region r."""
+    return [(e, "ij") for e in m.E if m.destination[e] == r] + [
+        (e, "ji") for e in m.E if m.origin[e] == r
+    ]
+
+
+def add_terminal_capacity(m: pyo.AbstractModel) -> None:
+    """The region rows, over R x T: departures plus arrivals within the terminal capacity,
+
+        sum_{(e,d) leaving r} x_e,d,t + sum_{(e,d) entering r} x_e,d,t-delta_e <= C_r,
+
+    a flight entering corridor e at slot t arrives delta_e slots later; arrivals of flights
+    that entered before the horizon are not counted (none is known)."""
+
+    def rule(m, r, t):
+        departures = [m.x[e, d, t] for e, d in leaving(m, r)]
+        arrivals = [m.x[e, d, t - m.delta[e]] for e, d in entering(m, r) if t - m.delta[e] >= 1]
+        if not departures and not arrivals:
+            return pyo.Constraint.Skip
+        return sum(departures) + sum(arrivals) <= m.C[r]
+
+    m.terminal_capacity = pyo.Constraint(m.R, m.T, rule=rule, doc="terminal operations per slot")
 
 
 def add_objective(m: pyo.AbstractModel) -> None:
-    """Eq. (1): min Z = sum_t [C_u (s_ij + s_ji) + C_s (v_ij + v_ji) + C_w (w_ij + w_ji)]."""
+    """Eq. (1): min Z = sum_t [C_u (s_ij + s_ji) + C_s (v_ij + v_ji) + C_w (w_ij + w_ji)],
+    plus sum price x, which is zero outside the decomposition's priced subproblems."""
 
     def rule(m):
         return sum(
-            m.C_u * m.s[e, d, t] + m.C_s * m.v[e, d, t] + m.C_w * m.w[e, d, t]
+            m.C_u * m.s[e, d, t]
+            + m.C_s * m.v[e, d, t]
+            + m.C_w * m.w[e, d, t]
+            + m.price[e, d, t] * m.x[e, d, t]
             for e in m.E
             for d in m.D
             for t in m.T
@@ -123,14 +184,16 @@ def add_objective(m: pyo.AbstractModel) -> None:
 
 
 def create_model() -> pyo.AbstractModel:
-    """The abstract lane-allocation MILP: sets, parameters, variables, (2), (3), (5), (1)."""
+    """The abstract lane-allocation MILP: sets, parameters, variables, (2), (3), (5) through the
+    served flights, the terminal rows, (1)."""
     m = pyo.AbstractModel(name="uamdac_lane_allocation")
     define_sets(m)
     define_parameters(m)
     define_variables(m)
     add_physical_capacity(m)
     add_lane_evolution(m)
-    add_goal_programming(m)
+    add_served_flights(m)
+    add_terminal_capacity(m)
     add_objective(m)
     return m
 
@@ -141,9 +204,17 @@ MODEL = create_model()
 # --------------------------------------------------------------------------- data
 
 
-def instance_data(corridors: list[Corridor], F: dict[str, np.ndarray], weights: Weights) -> dict:
-    """The data dict of ``create_instance`` for a corridor subset E."""
+def instance_data(
+    corridors: list[Corridor],
+    F: dict[str, np.ndarray],
+    weights: Weights,
+    capacity: dict[str, int] | None = None,
+) -> dict:
+    """The data dict of ``create_instance`` for a corridor subset E and the finite terminal
+    capacities (region -> operations per slot) of the regions it touches."""
     slots = F[corridors[0].name].shape[1]
+    touched = {c.a for c in corridors} | {c.b for c in corridors}
+    regions = sorted(r for r in (capacity or {}) if r in touched)
     n_hist = max(max(c.tau - 1, 0) for c in corridors)
     data: dict = {
         "E": {None: [c.name for c in corridors]},
@@ -155,6 +226,11 @@ def instance_data(corridors: list[Corridor], F: dict[str, np.ndarray], weights: 
         "C_u": {None: weights.c_u},
         "C_s": {None: weights.c_s},
         "C_w": {None: weights.c_w},
+        "origin": {c.name: c.a for c in corridors},
+        "destination": {c.name: c.b for c in corridors},
+        "delta": {c.name: c.transit_slots for c in corridors},
+        "R": {None: regions},
+        "C": {r: int(capacity[r]) for r in regions} if capacity else {},
         "F": {},
         "y0": {},
         "v_hist": {},
@@ -171,14 +247,6 @@ def instance_data(corridors: list[Corridor], F: dict[str, np.ndarray], weights: 
 
 
 # --------------------------------------------------------------------------- solving
-
-
-def relative_gap(objective: float, bound: float) -> float:
-    """|objective - bound| / |objective|, 0 when they agree to 1e-9."""
-    diff = abs(objective - bound)
-    if diff <= 1e-9:
-        return 0.0
-    return diff / abs(objective) if objective != 0 else math.inf
 
 
 def persistent_highs() -> Highs:
@@ -217,6 +285,7 @@ class HighsBackend:
         self.mip_rel_gap = mip_rel_gap
         self.threads = threads
         self._cache: dict[tuple[int, int], tuple[pyo.ConcreteModel, Highs]] = {}
+        self._priced: set[tuple[int, int]] = set()
 
     def for_worker(self) -> HighsBackend:
         """A copy for a worker process: no cached instance (it does not pickle) and one HiGHS
@@ -230,7 +299,7 @@ class HighsBackend:
         return 7e-4 * slots
 
     def _instance(
-        self, corridor: Corridor, F: np.ndarray, weights: Weights
+        self, corridor: Corridor, F: np.ndarray, weights: Weights, price: np.ndarray | None
     ) -> tuple[pyo.ConcreteModel, Highs]:
         shape = (F.shape[1], corridor.tau)
         if shape not in self._cache:
@@ -238,11 +307,24 @@ class HighsBackend:
                 del self._cache[next(iter(self._cache))]
             instance = MODEL.create_instance(instance_data([corridor], {corridor.name: F}, weights))
             self._cache[shape] = (instance, persistent_highs())
+            if price is not None:
+                self._load_price(instance, price)
             return self._cache[shape]
         instance, opt = self._cache.pop(shape)  # re-inserted last: the most recently used
         self._cache[shape] = (instance, opt)
         self._load(instance, corridor, F, weights)
+        if price is not None or shape in self._priced:
+            self._load_price(instance, np.zeros(F.shape) if price is None else price)
         return instance, opt
+
+    def _load_price(self, instance: pyo.ConcreteModel, price: np.ndarray) -> None:
+        """Push a price per served aircraft (the cache remembers which shapes carry one, so a
+        later unpriced solve of the shape resets it to zero)."""
+        (e,) = list(instance.E)
+        for d_index, d in enumerate(DIRECTIONS):
+            for t in range(price.shape[1]):
+                instance.price[e, d, t + 1] = float(price[d_index, t])
+        self._priced.add((price.shape[1], pyo.value(instance.tau[e])))
 
     @staticmethod
     def _load(instance: pyo.ConcreteModel, corridor: Corridor, F: np.ndarray, w: Weights) -> None:
@@ -262,52 +344,111 @@ class HighsBackend:
         for k in instance.H:
             instance.v_hist[e, k] = int(history[len(history) - 1 + k]) if history.size else 0
 
-    def solve(self, corridor: Corridor, F: np.ndarray, weights: Weights) -> CorridorSolution:
-        """Solve one corridor; raise :class:`SolveError` only when no schedule exists."""
+    def solve(
+        self,
+        corridor: Corridor,
+        F: np.ndarray,
+        weights: Weights,
+        price: np.ndarray | None = None,
+    ) -> CorridorSolution:
+        """Solve one corridor (with ``price``, shape (2, T), on each served aircraft: the
+        decomposition's subproblem); raise :class:`SolveError` only when no schedule exists."""
         started = time.perf_counter()
-        instance, opt = self._instance(corridor, F, weights)
+        instance, opt = self._instance(corridor, F, weights, price)
         built = time.perf_counter()
-        results = opt.solve(
-            instance,
-            time_limit=self.time_limit_seconds,
-            threads=self.threads,
-            solver_options={"mip_rel_gap": self.mip_rel_gap, "output_flag": False},
-            load_solutions=False,
-            raise_exception_on_nonoptimal_result=False,
-        )
+        results = run_highs(opt, instance, self.time_limit_seconds, self.mip_rel_gap, self.threads)
         solved = time.perf_counter()
-        termination = results.termination_condition
-        if results.solution_status not in (SolutionStatus.optimal, SolutionStatus.feasible):
-            reason = {
-                TerminationCondition.maxTimeLimit: (
-                    f"no schedule found within solver.time_limit_seconds={self.time_limit_seconds}"
-                ),
-                TerminationCondition.provenInfeasible: "the MILP is infeasible",
-            }.get(termination, f"HiGHS stopped with {termination.name}")
-            raise SolveError(f"corridor {corridor.name}: {reason}")
-        (e,) = list(instance.E)
-        lanes = [[instance.y[e, d, t + 1] for t in range(F.shape[1])] for d in DIRECTIONS]
-        # only y is needed: reading the other 3/5 of the columns back costs more than the rest
-        primal = results.solution_loader.get_vars([var for row in lanes for var in row])
-        y = np.array([[round(primal[var]) for var in row] for row in lanes], dtype=np.int64)
-        objective = float(results.incumbent_objective)
-        bound = float(results.objective_bound) if results.objective_bound is not None else objective
-        status = "optimal" if results.solution_status == SolutionStatus.optimal else "feasible"
-        if status != "optimal":
-            log.warning(
-                "corridor %s: HiGHS stopped at %s with gap %.3g; keeping the incumbent",
-                corridor.name,
-                termination.name,
-                relative_gap(objective, bound),
-            )
-        result = SolveResult(
-            solver=self.name,
-            status=status,
-            termination=termination.name,
-            objective=objective,
-            bound=bound,
-            gap=relative_gap(objective, bound),
-            build_seconds=built - started,
-            solve_seconds=solved - built,
+        y, result = read_solution(results, instance, f"corridor {corridor.name}", self.name,
+                                  self.time_limit_seconds)  # fmt: skip
+        result = dataclasses.replace(result, build_seconds=built - started,
+                                     solve_seconds=solved - built)  # fmt: skip
+        (lanes,) = y.values()  # the cached instance's E member may carry another name
+        return CorridorSolution(corridor=corridor.name, y=lanes, result=result)
+
+
+def run_highs(opt: Highs, instance: pyo.ConcreteModel, time_limit: float, gap: float,
+              threads: int):  # fmt: skip
+    """One HiGHS solve that returns whatever it found (no exception on a non-optimal end)."""
+    return opt.solve(
+        instance,
+        time_limit=time_limit,
+        threads=threads,
+        solver_options={"mip_rel_gap": gap, "output_flag": False},
+        load_solutions=False,
+        raise_exception_on_nonoptimal_result=False,
+    )
+
+
+def read_solution(
+    results, instance: pyo.ConcreteModel, what: str, solver: str, time_limit: float
+) -> tuple[dict[str, np.ndarray], SolveResult]:
+    """The lanes y of every corridor of a solved instance and the solve's record (seconds 0,
+    filled by the caller); :class:`SolveError` when HiGHS has no schedule at all."""
+    termination = results.termination_condition
+    if results.solution_status not in (SolutionStatus.optimal, SolutionStatus.feasible):
+        reason = {
+            TerminationCondition.maxTimeLimit: (
+                f"no schedule found within the time limit of {time_limit} s "
+                "(solver.time_limit_seconds)"
+            ),
+            TerminationCondition.provenInfeasible: "the MILP is infeasible",
+        }.get(termination, f"HiGHS stopped with {termination.name}")
+        raise SolveError(f"{what}: {reason}")
+    slots = len(instance.T)
+    lanes = {
+        e: [[instance.y[e, d, t + 1] for t in range(slots)] for d in DIRECTIONS] for e in instance.E
+    }
+    # only y is needed: reading the other columns back costs more than the rest
+    primal = results.solution_loader.get_vars(
+        [var for rows in lanes.values() for row in rows for var in row]
+    )
+    y = {
+        e: np.array([[round(primal[var]) for var in row] for row in rows], dtype=np.int64)
+        for e, rows in lanes.items()
+    }
+    objective = float(results.incumbent_objective)
+    bound = float(results.objective_bound) if results.objective_bound is not None else objective
+    status = "optimal" if results.solution_status == SolutionStatus.optimal else "feasible"
+    if status != "optimal" and termination != TerminationCondition.convergenceCriteriaSatisfied:
+        log.warning(
+            "%s: HiGHS stopped at %s with gap %.3g; keeping the incumbent",
+            what,
+            termination.name,
+            relative_gap(objective, bound),
         )
-        return CorridorSolution(corridor=corridor.name, y=y, result=result)
+    result = SolveResult(
+        solver=solver,
+        status=status,
+        termination=termination.name,
+        objective=objective,
+        bound=bound,
+        gap=relative_gap(objective, bound),
+        build_seconds=0.0,
+        solve_seconds=0.0,
+    )
+    return y, result
+
+
+def solve_joint(
+    corridors: tuple[Corridor, ...],
+    F: dict[str, np.ndarray],
+    weights: Weights,
+    capacity: dict[str, int],
+    gap: float,
+    time_limit_seconds: float,
+    threads: int = 1,
+    component: str = "",
+) -> tuple[dict[str, np.ndarray], SolveResult]:
+    """``solver=highs`` on a coupled component: the AbstractModel over every corridor of it
+    with its terminal rows, one HiGHS solve to the relative ``gap``. An incumbent without
+    proof at the time limit is kept (status ``feasible``, its bound and gap recorded)."""
+    started = time.perf_counter()
+    instance = MODEL.create_instance(instance_data(list(corridors), F, weights, capacity))
+    built = time.perf_counter()
+    results = run_highs(Highs(), instance, time_limit_seconds, gap, threads)
+    solved = time.perf_counter()
+    y, result = read_solution(results, instance, f"component {component}", "highs",
+                              time_limit_seconds)  # fmt: skip
+    result = dataclasses.replace(result, build_seconds=built - started,
+                                 solve_seconds=solved - built, component=component)  # fmt: skip
+    return y, result

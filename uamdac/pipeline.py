@@ -16,7 +16,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from uamdac.config import EVALUATION_MODES, AutoConfig, Config, DpConfig, HighsConfig
+from uamdac.config import (
+    EVALUATION_MODES,
+    AutoConfig,
+    Config,
+    DecomposeConfig,
+    DpConfig,
+    HighsConfig,
+)
 from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
@@ -25,13 +32,13 @@ from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
-from uamdac.solvers import AutoBackend, Backend
+from uamdac.solvers import COUPLED_METHODS, AutoBackend, Backend, CoupledSolver
 
 log = logging.getLogger(__name__)
 
 SOLVE_COLUMNS = (
     "solver", "status", "termination", "solver_objective", "bound", "gap",
-    "build_seconds", "solve_seconds",
+    "build_seconds", "solve_seconds", "component", "iterations",
 )  # fmt: skip
 
 
@@ -57,9 +64,9 @@ class Tables:
 
 
 def make_backend(solver: Any) -> Backend:
-    """The MILP backend selected by the ``solver`` group."""
-    # AutoConfig is both a HighsConfig and a DpConfig, so it is matched first
-    if isinstance(solver, AutoConfig):
+    """The MILP backend selected by the ``solver`` group for corridors solved one by one."""
+    # AutoConfig and DecomposeConfig are both a HighsConfig and a DpConfig, so they go first
+    if isinstance(solver, AutoConfig | DecomposeConfig):
         return AutoBackend(
             DpBackend(solver.max_transitions),
             HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads),
@@ -69,6 +76,24 @@ def make_backend(solver: Any) -> Backend:
     if isinstance(solver, HighsConfig):
         return HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads)
     raise TypeError(f"no backend for solver config {type(solver).__name__}")
+
+
+def make_coupled(solver: Any) -> CoupledSolver:
+    """How the ``solver`` group solves a component of corridors coupled by terminal capacity."""
+    return CoupledSolver(
+        method=COUPLED_METHODS[type(solver).name],
+        gap=solver.gap,
+        max_iterations=solver.max_iterations,
+        time_limit_seconds=solver.component_time_limit_seconds,
+        dp=DpBackend(getattr(solver, "max_transitions", DpConfig.max_transitions)),
+        threads=getattr(solver, "threads", 1),
+    )
+
+
+def terminal_capacity(config: Config) -> dict[str, int]:
+    """The run's finite terminal capacities, region -> aircraft operations per slot: the one
+    place the pipeline learns them. The bundled default network has none."""
+    return {}
 
 
 def config_columns(config: Config) -> dict[str, Any]:
@@ -95,20 +120,27 @@ def config_columns(config: Config) -> dict[str, Any]:
 
 
 def run(
-    config: Config, backend: Backend | None = None, demand: AirspaceDemand | None = None
+    config: Config,
+    backend: Backend | None = None,
+    demand: AirspaceDemand | None = None,
+    capacity: dict[str, int] | None = None,
 ) -> Tables:
     """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
-    skips loading it (a sweep passes the demand it shares between runs)."""
+    skips loading it (a sweep passes the demand it shares between runs); ``capacity``
+    replaces the run's terminal capacities (:func:`terminal_capacity`)."""
     horizon, corridors = setup(config)
     if demand is None:
         demand = load_demand(config, horizon, corridors)
     backend = backend or make_backend(config.solver)
+    capacity = terminal_capacity(config) if capacity is None else capacity
+    coupled = make_coupled(config.solver)
     outcomes = [
-        plan(name, demand.F, corridors, horizon, config, backend) for name in config.policy.names
+        plan(name, demand.F, corridors, horizon, config, backend, capacity, coupled)
+        for name in config.policy.names
     ]
     schedule = pd.concat(
         [
-            slot_table(o.policy, o.y, demand.F, corridors, horizon, mode)
+            slot_table(o.policy, o.y, demand.F, corridors, horizon, mode, capacity)
             for mode in EVALUATION_MODES
             for o in outcomes
         ],
@@ -135,6 +167,8 @@ def run(
         ("solve_seconds", "solve_seconds"),
     ):
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
+    metrics["component"] = [r.component if r else "" for r in rows]
+    metrics["iterations"] = [r.iterations if r else 0 for r in rows]
     extra = dict(demand.tables)
     if demand.itinerary is not None:
         extra["passengers"], per_policy = passenger_outcomes(
@@ -148,11 +182,12 @@ def run(
 
     shown = schedule[schedule["mode"] == config.evaluate.mode]
     summary = aggregate(shown, ["mode", "policy"], weights)
-    seconds = (
-        metrics[metrics["mode"] == config.evaluate.mode]
-        .groupby("policy")[["build_seconds", "solve_seconds"]]
-        .sum(min_count=1)
-    )
+    # every corridor of a coupled component carries the component's seconds: count them once
+    shown_rows = metrics[metrics["mode"] == config.evaluate.mode]
+    once = shown_rows[
+        (shown_rows["component"] == "") | ~shown_rows.duplicated(["policy", "component"])
+    ]
+    seconds = once.groupby("policy")[["build_seconds", "solve_seconds"]].sum(min_count=1)
     summary = summary.merge(seconds, on="policy", how="left")
     if demand.itinerary is not None:
         summary = summary.merge(

@@ -1,6 +1,9 @@
 """Policies: each turns the demand F of a corridor into a lane schedule y of shape (2, T).
 
-``dynamic`` is the MILP (perfect foresight over the horizon); the three baselines are the
+``dynamic`` is the MILP (perfect foresight over the horizon) over the corridor set, coupled
+by the finite terminal capacities; ``dynamic_uncoupled`` is each corridor's own optimum with
+the terminals ignored (what planning without them gives; the evaluator still applies them);
+the three baselines are the
 paper's: ``fixed_split``, ``fixed_asymmetric`` and ``greedy``; ``rolling`` (:mod:`uamdac.rolling`)
 re-solves the MILP on a forecast as the day unfolds. Baselines are flush-blind by design; the
 common evaluator reports where they break constraint (2).
@@ -19,7 +22,7 @@ from uamdac.corridors import Corridor, Horizon
 from uamdac.forecast import build_forecast
 from uamdac.results import SolveResult, Weights
 from uamdac.rolling import rolling
-from uamdac.solvers import Backend, solve_corridors
+from uamdac.solvers import Backend, CoupledSolver, solve_network
 
 log = logging.getLogger(__name__)
 
@@ -102,19 +105,33 @@ def dynamic(
     progress: Callable[[str], None] | None = None,
     workers: int = 1,
     parallel_min_seconds: float = 0.0,
+    capacity: dict[str, int] | None = None,
+    coupled: CoupledSolver | None = None,
+    policy: str = "dynamic",
 ) -> PolicyOutcome:
-    """The MILP, solved corridor by corridor (they share no constraint), on ``workers``
-    processes when the estimated work reaches ``parallel_min_seconds``."""
-    solutions = solve_corridors(backend, corridors, F, weights, workers, parallel_min_seconds)
+    """The MILP: corridors that no finite terminal capacity couples one by one (they share no
+    constraint), on ``workers`` processes when the estimated work reaches
+    ``parallel_min_seconds``; each coupled component by ``coupled``."""
+    solutions = solve_network(backend, corridors, F, weights, capacity or {}, coupled, workers,
+                              parallel_min_seconds)  # fmt: skip
+    reported = set()
     for name, solution in solutions.items():
-        if progress is not None:
-            result = solution.result
-            progress(
-                f"dynamic: corridor {name} {result.solver} {result.status}, "
-                f"Z={result.objective:.4g} in {result.build_seconds + result.solve_seconds:.2f}s"
-            )
+        result = solution.result
+        if progress is None or (result.component and result.component in reported):
+            continue
+        reported.add(result.component)
+        where = f"component {result.component}" if result.component else f"corridor {name}"
+        gap = (
+            f", gap {result.gap:.2%} after {result.iterations} iterations"
+            if result.component
+            else ""
+        )
+        progress(
+            f"{policy}: {where} {result.solver} {result.status}, Z={result.objective:.4g}"
+            f"{gap} in {result.build_seconds + result.solve_seconds:.2f}s"
+        )
     return PolicyOutcome(
-        policy="dynamic",
+        policy=policy,
         y={name: sol.y for name, sol in solutions.items()},
         solves={name: sol.result for name, sol in solutions.items()},
     )
@@ -127,9 +144,12 @@ def plan(
     horizon: Horizon,
     config: Config,
     backend: Backend,
+    capacity: dict[str, int] | None = None,
+    coupled: CoupledSolver | None = None,
 ) -> PolicyOutcome:
-    """Run one named policy over the corridor set."""
-    if name == "dynamic":
+    """Run one named policy over the corridor set (``capacity``: the finite terminal
+    capacities that ``dynamic`` plans with)."""
+    if name in ("dynamic", "dynamic_uncoupled"):
         return dynamic(
             F,
             corridors,
@@ -138,6 +158,9 @@ def plan(
             progress=log.info,
             workers=config.solver.worker_count(),
             parallel_min_seconds=config.solver.parallel_min_seconds,
+            capacity=capacity if name == "dynamic" else None,
+            coupled=coupled,
+            policy=name,
         )
     if name == "rolling":
         forecast = build_forecast(config, horizon, corridors, F)

@@ -6,6 +6,7 @@ never imports Pyomo or HiGHS.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
@@ -38,6 +39,11 @@ class SolveResult:
     """Relative gap |objective - bound| / |objective| (0 when both are 0)."""
     build_seconds: float
     solve_seconds: float
+    component: str = ""
+    """The coupled component this solve covered (its finite regions joined by '+'; every
+    corridor of it carries the same result); empty for a corridor solved alone."""
+    iterations: int = 0
+    """Price updates of the decomposition (0 for a direct solve)."""
 
 
 @dataclass(frozen=True)
@@ -58,3 +64,11 @@ class Backend(Protocol):
     def for_worker(self) -> Backend: ...
 
     def estimate_seconds(self, corridor: Corridor, slots: int) -> float: ...
+
+
+def relative_gap(objective: float, bound: float) -> float:
+    """|objective - bound| / |objective|, 0 when they agree to 1e-9."""
+    diff = abs(objective - bound)
+    if diff <= 1e-9:
+        return 0.0
+    return diff / abs(objective) if objective != 0 else math.inf

@@ -1,4 +1,5 @@
-"""The ``auto`` backend and parallel per-corridor solving.
+"""The ``auto`` backend, parallel per-corridor solving, and the solve of a network whose
+terminal capacities couple some corridors (:func:`solve_network`).
 
 A backend solves one corridor's MILP (1)-(3),(5): ``name`` and
 ``solve(corridor, F, weights) -> CorridorSolution``, plus ``for_worker()``, a fresh copy with
@@ -9,13 +10,29 @@ start several HiGHS threads).
 
 from __future__ import annotations
 
+import logging
+from dataclasses import dataclass
+
 import numpy as np
 from joblib import Parallel, delayed
 
 from uamdac.corridors import Corridor
+from uamdac.coupling import component_name, components
+from uamdac.decompose import decompose
 from uamdac.dp import DpBackend
-from uamdac.model import HighsBackend
-from uamdac.results import Backend, CorridorSolution, Weights
+from uamdac.model import HighsBackend, solve_joint
+from uamdac.results import Backend, CorridorSolution, SolveResult, Weights
+
+log = logging.getLogger(__name__)
+
+COUPLED_METHODS = {"highs": "highs", "decompose": "decompose", "dp": "decompose", "auto": "auto"}
+"""How each ``solver`` option solves a coupled component (``dp`` has no joint model: its exact
+DP is the decomposition's subproblem solver)."""
+
+AUTO_JOINT_MAX_CORRIDORS = 12
+"""``solver=auto``: components of at most this many corridors go to the joint HiGHS solve,
+larger ones to the decomposition (``make bench``, section network: the joint solve reaches the
+target gap first on small components and falls behind as the component grows)."""
 
 
 class AutoBackend:
@@ -88,3 +105,72 @@ def solve_corridors(
     )
     by_name = {s.corridor: s for part in done for s in part}
     return {c.name: by_name[c.name] for c in corridors}
+
+
+@dataclass(frozen=True)
+class CoupledSolver:
+    """How coupled components are solved: ``method`` highs (joint), decompose, or auto."""
+
+    method: str
+    gap: float
+    max_iterations: int
+    time_limit_seconds: float
+    dp: DpBackend
+    threads: int = 1
+
+    def pick(self, component: tuple[Corridor, ...]) -> tuple[str, str]:
+        """(method, why) for one component."""
+        if self.method != "auto":
+            return self.method, f"solver={self.method}"
+        if not all(self.dp.accepts(c) for c in component):
+            return "highs", "a corridor is above solver.max_transitions, so no exact DP"
+        if len(component) <= AUTO_JOINT_MAX_CORRIDORS:
+            return "highs", (
+                f"{len(component)} corridors <= {AUTO_JOINT_MAX_CORRIDORS}: the joint HiGHS "
+                "solve reaches the gap first"
+            )
+        return "decompose", (
+            f"{len(component)} corridors > {AUTO_JOINT_MAX_CORRIDORS}: the decomposition "
+            "reaches the gap first"
+        )
+
+    def solve(
+        self,
+        component: tuple[Corridor, ...],
+        F: dict[str, np.ndarray],
+        weights: Weights,
+        capacity: dict[str, int],
+    ) -> tuple[dict[str, np.ndarray], SolveResult]:
+        """The lanes of every corridor of the component and the component's solve record."""
+        name = component_name(component, capacity)
+        method, why = self.pick(component)
+        log.info("component %s (%d corridors): %s, because %s", name, len(component), method, why)
+        if method == "highs":
+            return solve_joint(component, F, weights, capacity, self.gap,
+                               self.time_limit_seconds, self.threads, name)  # fmt: skip
+        return decompose(component, F, weights, capacity, self.dp, self.gap,
+                         self.max_iterations, self.time_limit_seconds, name)  # fmt: skip
+
+
+def solve_network(
+    backend: Backend,
+    corridors: tuple[Corridor, ...],
+    F: dict[str, np.ndarray],
+    weights: Weights,
+    capacity: dict[str, int],
+    coupled: CoupledSolver | None,
+    workers: int = 1,
+    parallel_min_seconds: float = 0.0,
+) -> dict[str, CorridorSolution]:
+    """Every corridor's schedule: corridors that no finite capacity touches one by one
+    (:func:`solve_corridors`, as without terminals), each coupled component by ``coupled``;
+    every corridor of a component carries the component's solve record."""
+    groups, alone = components(corridors, capacity) if capacity else ([], corridors)
+    if groups and coupled is None:
+        raise ValueError("coupled corridors need a CoupledSolver")
+    solutions = solve_corridors(backend, alone, F, weights, workers, parallel_min_seconds)
+    for component in groups:
+        y, result = coupled.solve(component, F, weights, capacity)
+        for c in component:
+            solutions[c.name] = CorridorSolution(corridor=c.name, y=y[c.name], result=result)
+    return {c.name: solutions[c.name] for c in corridors}

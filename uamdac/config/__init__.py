@@ -43,7 +43,13 @@ from uamdac.config.policy import (
     PolicyConfig,
     RollingConfig,
 )
-from uamdac.config.solver import AutoConfig, DpConfig, HighsConfig, ParallelSolveConfig
+from uamdac.config.solver import (
+    AutoConfig,
+    DecomposeConfig,
+    DpConfig,
+    HighsConfig,
+    ParallelSolveConfig,
+)
 from uamdac.errors import ConfigError
 
 __all__ = [
@@ -55,6 +61,7 @@ __all__ = [
     "Config",
     "CorridorConfig",
     "CorridorSpec",
+    "DecomposeConfig",
     "DirectionProfileConfig",
     "DispatchConfig",
     "DpConfig",
@@ -155,4 +162,5 @@ def register_configs() -> None:
     cs.store(group="solver", name="highs", node=HighsConfig)
     cs.store(group="solver", name="dp", node=DpConfig)
     cs.store(group="solver", name="auto", node=AutoConfig)
+    cs.store(group="solver", name="decompose", node=DecomposeConfig)
     cs.store(group="evaluate", name="default", node=EvaluateConfig)

@@ -7,8 +7,14 @@ from dataclasses import dataclass, field
 from uamdac.config.checks import parse_clock, require
 from uamdac.config.horizon import HorizonConfig
 
-POLICY_NAMES = ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling")
+POLICY_NAMES = (
+    "dynamic", "dynamic_uncoupled", "fixed_split", "fixed_asymmetric", "greedy", "rolling",
+)  # fmt: skip
 """Every policy a run can score, in the order the comparison table prints them."""
+
+DEFAULT_POLICIES = ("dynamic", "fixed_split", "fixed_asymmetric", "greedy", "rolling")
+"""The policies a run scores unless ``policy.names`` says otherwise (``dynamic_uncoupled``
+equals ``dynamic`` where no terminal capacity is finite, so it is asked for by name)."""
 
 
 @dataclass
@@ -121,8 +127,9 @@ class RollingConfig:
 class PolicyConfig:
     """Which policies a run scores, the objective weights (1), and the baselines' settings."""
 
-    names: list[str] = field(default_factory=lambda: list(POLICY_NAMES))
-    """Policies scored on the same demand; any of dynamic, fixed_split, fixed_asymmetric,
+    names: list[str] = field(default_factory=lambda: list(DEFAULT_POLICIES))
+    """Policies scored on the same demand; any of dynamic, dynamic_uncoupled (each corridor's
+    own optimum ignoring the terminals, scored with them), fixed_split, fixed_asymmetric,
     greedy, rolling."""
     c_u: float = 1.0
     """C_u: weight of unserved demand (shortfall, aircraft)."""

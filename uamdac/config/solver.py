@@ -1,4 +1,5 @@
-"""``solver``: the MILP backends (HiGHS, the exact DP, auto) and parallel solving."""
+"""``solver``: the MILP backends (HiGHS, the exact DP, the decomposition, auto), parallel
+solving, and how components of corridors coupled by terminal capacity are solved."""
 
 from __future__ import annotations
 
@@ -10,7 +11,8 @@ from uamdac.config.checks import require
 
 @dataclass
 class ParallelSolveConfig:
-    """What every solver option shares: how independent corridors are spread over workers."""
+    """What every solver option shares: how independent corridors are spread over workers, and
+    the target of a solve over corridors that a finite terminal capacity couples."""
 
     workers: int | None = None
     """Worker processes (joblib) that solve corridors in parallel, HiGHS on one thread each;
@@ -22,12 +24,32 @@ class ParallelSolveConfig:
     many seconds (an estimate from each corridor's size, so the choice is reproducible).
     Starting two workers was measured at 0.5-0.7 s, and halving the work pays for that only
     above about twice as much; a single corridor is always solved in-process."""
+    gap: float = 0.005
+    """Target relative gap on a coupled component, for every method: the joint HiGHS solve's
+    mip_rel_gap there, and the decomposition's stopping rule (best objective against its
+    Lagrangian lower bound)."""
+    max_iterations: int = 200
+    """The decomposition's price updates per coupled component, at most."""
+    component_time_limit_seconds: float = 60.0
+    """Wall-clock limit per coupled component (joint HiGHS or the decomposition); at the limit
+    the best schedule found is kept, with its bound and gap."""
 
     def validate(self, key: str = "solver") -> None:
         require(
             self.workers is None or self.workers >= 1,
             f"{key}.workers",
             f"must be >= 1 or null, got {self.workers}",
+        )
+        require(0 < self.gap < 1, f"{key}.gap", f"must be in (0, 1), got {self.gap}")
+        require(
+            self.max_iterations >= 1,
+            f"{key}.max_iterations",
+            f"must be an integer >= 1, got {self.max_iterations}",
+        )
+        require(
+            self.component_time_limit_seconds > 0,
+            f"{key}.component_time_limit_seconds",
+            f"must be > 0, got {self.component_time_limit_seconds}",
         )
         require(
             self.parallel_min_seconds >= 0,
@@ -92,6 +114,15 @@ class DpConfig(ParallelSolveConfig):
 @dataclass
 class AutoConfig(HighsConfig, DpConfig):
     """``solver=auto`` (the default): the DP for each corridor within ``max_transitions``,
-    HiGHS (with the ``highs`` settings) for the others."""
+    HiGHS (with the ``highs`` settings) for the others; on a coupled component the method
+    that reaches ``gap`` first on components of its size (the run's log says which)."""
 
     name: ClassVar[str] = "auto"
+
+
+@dataclass
+class DecomposeConfig(HighsConfig, DpConfig):
+    """``solver=decompose``: every coupled component by the Lagrangian decomposition over the
+    exact DP (``uamdac/decompose.py``); uncoupled corridors as under ``auto``."""
+
+    name: ClassVar[str] = "decompose"

@@ -1,0 +1,209 @@
+"""How terminal capacity couples the corridors of E (DESIGN "The coupled MILP", "Evaluating a
+network"), and the evaluator's served-flight rule.
+
+A region r with a finite capacity C_r (aircraft operations per slot: corridor departures plus
+arrivals) gives one row per slot t,
+
+    sum_{(e,d) leaving r} x_e,d,t + sum_{(e,d) entering r} x_e,d,t-delta_e <= C_r,
+
+over the served aircraft x. Corridors that meet at such a region are coupled; a connected
+component of that relation is one problem, and a corridor that touches no finite region is
+alone and uncoupled (the paper's problem, solved as today).
+
+:class:`RegionRows` holds a component's rows as a sparse incidence between the flat served
+vector x (corridor k, direction d, slot t at ``(2 k + d) T + t``) and the rows (region i, slot
+t at ``i T + t``), which is all the decomposition's prices and subgradients and the
+served-flight integer program need. Arrivals of flights that entered before the horizon are
+not counted (none is known) and flights arriving after its end use no slot of it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import highspy
+import numpy as np
+
+from uamdac.corridors import Corridor
+
+
+def end_regions(corridor: Corridor, d: int) -> tuple[str, str]:
+    """(departure region, arrival region) of direction d (0: a→b, 1: b→a)."""
+    return (corridor.a, corridor.b) if d == 0 else (corridor.b, corridor.a)
+
+
+def components(
+    corridors: tuple[Corridor, ...], capacity: dict[str, int]
+) -> tuple[list[tuple[Corridor, ...]], tuple[Corridor, ...]]:
+    """(coupled components, uncoupled corridors): corridors that share a finite-capacity region
+    are in one component (transitively); a corridor touching none is uncoupled. Both keep the
+    order of ``corridors``."""
+    parent = list(range(len(corridors)))
+
+    def root(k: int) -> int:
+        while parent[k] != k:
+            parent[k] = parent[parent[k]]
+            k = parent[k]
+        return k
+
+    first_at: dict[str, int] = {}
+    for k, c in enumerate(corridors):
+        for region in (c.a, c.b):
+            if region in capacity:
+                if region in first_at:
+                    parent[root(k)] = root(first_at[region])
+                else:
+                    first_at[region] = k
+    groups: dict[int, list[Corridor]] = {}
+    uncoupled = []
+    for k, c in enumerate(corridors):
+        if c.a in capacity or c.b in capacity:
+            groups.setdefault(root(k), []).append(c)
+        else:
+            uncoupled.append(c)
+    return [tuple(g) for g in groups.values()], tuple(uncoupled)
+
+
+def component_name(corridors: tuple[Corridor, ...], capacity: dict[str, int]) -> str:
+    """The finite-capacity regions that hold a component together, joined by '+'."""
+    regions = sorted({r for c in corridors for r in (c.a, c.b) if r in capacity})
+    return "+".join(regions)
+
+
+@dataclass(frozen=True)
+class RegionRows:
+    """The terminal rows of one component over T slots."""
+
+    corridors: tuple[Corridor, ...]
+    slots: int
+    regions: tuple[str, ...]
+    capacity: np.ndarray
+    """(rows,): C_r of row i T + t."""
+    column: np.ndarray
+    """(nnz,): the flat served index of each incidence entry."""
+    row: np.ndarray
+    """(nnz,): the row of each incidence entry."""
+
+    @property
+    def size(self) -> int:
+        """Length of the flat served vector: corridors x 2 directions x T."""
+        return 2 * len(self.corridors) * self.slots
+
+    def flat(self, arrays: dict[str, np.ndarray]) -> np.ndarray:
+        """Per-corridor (2, T) arrays as one flat vector in column order."""
+        return np.concatenate([np.asarray(arrays[c.name]).reshape(-1) for c in self.corridors])
+
+    def split(self, vector: np.ndarray) -> dict[str, np.ndarray]:
+        """The inverse of :meth:`flat`."""
+        width = 2 * self.slots
+        return {
+            c.name: vector[k * width : (k + 1) * width].reshape(2, self.slots)
+            for k, c in enumerate(self.corridors)
+        }
+
+    def load(self, x: np.ndarray) -> np.ndarray:
+        """(rows,): terminal operations of each row under the flat served vector x."""
+        return np.bincount(self.row, weights=x[self.column], minlength=self.capacity.size)
+
+    def price(self, multipliers: np.ndarray) -> np.ndarray:
+        """Flat price of each served aircraft: the sum of the multipliers of its rows."""
+        return np.bincount(self.column, weights=multipliers[self.row], minlength=self.size)
+
+
+def region_rows(
+    corridors: tuple[Corridor, ...], capacity: dict[str, int], slots: int
+) -> RegionRows:
+    """The rows of the finite regions that ``corridors`` touch."""
+    regions = tuple(sorted({r for c in corridors for r in (c.a, c.b) if r in capacity}))
+    index = {r: i for i, r in enumerate(regions)}
+    t = np.arange(slots)
+    columns, rows = [], []
+    for k, c in enumerate(corridors):
+        for d in (0, 1):
+            base = (2 * k + d) * slots
+            departs, arrives = end_regions(c, d)
+            if departs in index:
+                columns.append(base + t)
+                rows.append(index[departs] * slots + t)
+            if arrives in index:
+                inside = t[t + c.transit_slots < slots]
+                columns.append(base + inside)
+                rows.append(index[arrives] * slots + inside + c.transit_slots)
+    column = np.concatenate(columns) if columns else np.zeros(0, np.int64)
+    row = np.concatenate(rows) if rows else np.zeros(0, np.int64)
+    return RegionRows(
+        corridors=corridors,
+        slots=slots,
+        regions=regions,
+        capacity=np.repeat([float(capacity[r]) for r in regions], slots),
+        column=column.astype(np.int64),
+        row=row.astype(np.int64),
+    )
+
+
+def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
+    """The served-flight rule: integer x with 0 <= x <= ``upper`` (flat min(F, K y), a fraction
+    of an aircraft rounded down) and every
+    row within capacity, of the largest total; exact, by an integer program through HiGHS.
+
+    Where ``upper`` already fits every row it is the answer and no program is solved. Only the
+    served aircraft of rows that ``upper`` overloads, and of rows linked to them through a
+    shared aircraft, can lose anything, but the rows are few and the program small, so it is
+    solved over every column that some row holds. Among equal totals the one HiGHS returns is
+    kept (deterministic for the same input)."""
+    upper = np.floor(np.asarray(upper, dtype=np.float64))
+    if np.all(rows.load(upper) <= rows.capacity + 1e-9):
+        return upper
+    held = np.unique(rows.column)
+    local = np.searchsorted(held, rows.column)
+    n, m = held.size, rows.capacity.size
+    order = np.lexsort((rows.row, local))  # column-major entries
+    starts = np.searchsorted(local[order], np.arange(n + 1)).astype(np.int32)
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("threads", 1)
+    h.setOptionValue("mip_rel_gap", 0.0)
+    lp = highspy.HighsLp()
+    lp.num_col_ = n
+    lp.num_row_ = m
+    lp.sense_ = highspy.ObjSense.kMaximize
+    lp.col_cost_ = np.ones(n)
+    lp.col_lower_ = np.zeros(n)
+    lp.col_upper_ = upper[held]
+    lp.row_lower_ = np.full(m, -highspy.kHighsInf)
+    lp.row_upper_ = rows.capacity
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+    lp.a_matrix_.start_ = starts
+    lp.a_matrix_.index_ = rows.row[order].astype(np.int32)
+    lp.a_matrix_.value_ = np.ones(order.size)
+    lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        raise RuntimeError(
+            f"served-flight rule: HiGHS stopped with {h.modelStatusToString(h.getModelStatus())}"
+        )
+    x = upper.copy()
+    x[held] = np.rint(np.asarray(h.getSolution().col_value))
+    return x
+
+
+def served_flights(
+    corridors: tuple[Corridor, ...],
+    lanes: dict[str, np.ndarray],
+    F: dict[str, np.ndarray],
+    capacity: dict[str, int],
+) -> dict[str, np.ndarray]:
+    """Served x per corridor, shape (2, T), for lanes y: min(F, K y) on every uncoupled corridor,
+    :func:`max_served` over each coupled component."""
+    upper = {
+        c.name: np.minimum(np.asarray(F[c.name]), c.capacity * np.asarray(lanes[c.name]))
+        for c in corridors
+    }
+    coupled, _ = components(corridors, capacity)
+    served = dict(upper)
+    for component in coupled:
+        rows = region_rows(component, capacity, upper[component[0].name].shape[1])
+        x = rows.split(max_served(rows, rows.flat(upper)))
+        served.update({name: x[name].astype(upper[name].dtype) for name in x})
+    return served

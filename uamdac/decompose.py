@@ -1,0 +1,162 @@
+"""``solver=decompose``: Lagrangian relaxation of the terminal rows (DESIGN "Solving it").
+
+With multipliers lambda_r,t >= 0 on the rows of a coupled component, the rows leave the
+constraints and each served aircraft x_e,d,t pays the price of its rows: lambda at its
+departure region and slot plus lambda at its arrival region, delta_e slots later. What is left
+is one paper problem per corridor with a price on each served aircraft, which the exact DP
+solves (:func:`uamdac.dp.slot_costs`); the sum of their optima minus sum lambda C is a lower
+bound on the coupled optimum for any lambda >= 0.
+
+Every iterate's lanes are scored by the evaluator's served-flight rule
+(:func:`uamdac.coupling.max_served`), which makes them a feasible schedule of the coupled MILP
+with objective (1): the best of them is the answer. The first iterate (lambda = 0) is each
+corridor's own optimum, so the answer is never worse than planning without the terminals.
+
+Multipliers move by projected subgradient steps with Polyak's step length
+theta (Z_best - L(lambda)) / |g|^2 on the subgradient g = row load of the relaxed x minus C;
+theta starts at 1 and is halved after ``PATIENCE`` iterations without a better bound. The loop
+stops at the relative gap ``gap``, after ``max_iterations`` iterates, or at the time limit;
+a gap left is data (status ``feasible``), not an error.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+
+import numpy as np
+
+from uamdac.corridors import Corridor
+from uamdac.coupling import RegionRows, max_served, region_rows
+from uamdac.dp import DpBackend, priced_served
+from uamdac.evaluate import lane_events
+from uamdac.results import SolveResult, Weights, relative_gap
+
+log = logging.getLogger(__name__)
+
+PATIENCE = 5
+"""Iterations without a better lower bound before the step factor theta is halved."""
+
+DEFLECTION = 0.5
+"""Weight of the previous direction in the next (a deflected subgradient damps the zig-zag
+between rows that bind in turn)."""
+
+
+def schedule_objective(
+    corridors: tuple[Corridor, ...],
+    y: dict[str, np.ndarray],
+    x: dict[str, np.ndarray],
+    F: dict[str, np.ndarray],
+    w: Weights,
+) -> float:
+    """Objective (1) of lanes y with served x: C_u (F - x) + C_s v + C_w (K y - x)."""
+    total = 0.0
+    for c in corridors:
+        _, deactivated = lane_events(y[c.name], c.y0)
+        total += w.c_u * float((F[c.name] - x[c.name]).sum())
+        total += w.c_w * float((c.capacity * y[c.name] - x[c.name]).sum())
+        total += w.c_s * float(deactivated.sum())
+    return total
+
+
+def served_by(
+    rows: RegionRows, y: dict[str, np.ndarray], F: dict[str, np.ndarray]
+) -> dict[str, np.ndarray]:
+    """The served-flight rule's x for lanes y of the component."""
+    upper = {c.name: np.minimum(F[c.name], c.capacity * y[c.name]) for c in rows.corridors}
+    return rows.split(max_served(rows, rows.flat(upper)))
+
+
+def repaired(
+    corridors: tuple[Corridor, ...],
+    y: dict[str, np.ndarray],
+    F: dict[str, np.ndarray],
+    w: Weights,
+    rows: RegionRows,
+    dp: DpBackend,
+) -> dict[str, np.ndarray]:
+    """A second candidate from an iterate: each corridor re-planned by the DP on the flights the
+    terminals admit under its lanes, so no lane is kept for a flight the terminal turns away."""
+    admitted = served_by(rows, y, F)
+    return {c.name: dp.solve(c, admitted[c.name], w).y for c in corridors}
+
+
+def decompose(
+    corridors: tuple[Corridor, ...],
+    F: dict[str, np.ndarray],
+    weights: Weights,
+    capacity: dict[str, int],
+    dp: DpBackend,
+    gap: float,
+    max_iterations: int,
+    time_limit_seconds: float,
+    component: str = "",
+) -> tuple[dict[str, np.ndarray], SolveResult]:
+    """The best lanes found for a coupled component and the solve's record: objective (the
+    best scored iterate), bound (the best Lagrangian value), gap, iterations, seconds."""
+    started = time.perf_counter()
+    slots = F[corridors[0].name].shape[1]
+    rows = region_rows(corridors, capacity, slots)
+    built = time.perf_counter()
+    multipliers = np.zeros(rows.capacity.size)
+    direction = np.zeros(rows.capacity.size)
+    best_y: dict[str, np.ndarray] = {}
+    best, bound, theta, stale = math.inf, -math.inf, 1.0, 0
+    iterations = 0
+    while iterations < max_iterations:
+        iterations += 1
+        prices = rows.split(rows.price(multipliers))
+        y, relaxed, value = {}, {}, -float(multipliers @ rows.capacity)
+        for c in corridors:
+            solution = dp.solve(c, F[c.name], weights, prices[c.name])
+            y[c.name] = solution.y
+            relaxed[c.name] = priced_served(F[c.name], solution.y, c.capacity, weights,
+                                            prices[c.name])  # fmt: skip
+            value += solution.result.objective
+        if value > bound + 1e-9:
+            bound, stale = value, 0
+        else:
+            stale += 1
+        for candidate in (y, repaired(corridors, y, F, weights, rows, dp)):
+            score = schedule_objective(corridors, candidate, served_by(rows, candidate, F),
+                                       F, weights)  # fmt: skip
+            if score < best - 1e-9:
+                best, best_y = score, candidate
+        if relative_gap(best, bound) <= gap or time.perf_counter() - started > time_limit_seconds:
+            break
+        subgradient = rows.load(rows.flat(relaxed)) - rows.capacity
+        subgradient[(multipliers <= 0) & (subgradient < 0)] = 0.0  # the projection on lambda >= 0
+        direction = subgradient + DEFLECTION * direction
+        norm = float(direction @ direction)
+        if norm == 0.0:  # the relaxed optimum is feasible and complementary: it is optimal
+            break
+        if stale >= PATIENCE:
+            theta, stale = theta / 2, 0
+        step = theta * max(best - value, 1e-6 * abs(best)) / norm
+        multipliers = np.maximum(multipliers + step * direction, 0.0)
+    solved = time.perf_counter()
+    bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
+    result_gap = relative_gap(best, bound)
+    status = "optimal" if result_gap <= gap else "feasible"
+    if status != "optimal":
+        log.warning(
+            "component %s: decomposition stopped after %d iterations with gap %.3g (target %g)",
+            component,
+            iterations,
+            result_gap,
+            gap,
+        )
+    result = SolveResult(
+        solver="decompose",
+        status=status,
+        termination="gap" if status == "optimal" else "iteration_or_time_limit",
+        objective=best,
+        bound=bound,
+        gap=result_gap,
+        build_seconds=built - started,
+        solve_seconds=solved - built,
+        component=component,
+        iterations=iterations,
+    )
+    return best_y, result
