@@ -71,7 +71,10 @@ def test_most_of_the_default_day_gains_from_uam_so_every_swept_pc_is_captured_in
 def test_passenger_accounting_balances(tables):
     s = tables.metrics.set_index(["mode", "policy"])
     assert (
-        s["passengers_served"] + s["passengers_spilled_dispatch"] + s["passengers_spilled_corridor"]
+        s["passengers_served"]
+        + s["passengers_spilled_dispatch"]
+        + s["passengers_spilled_corridor"]
+        + s["passengers_spilled_terminal"]
         == s["passengers_captured"]
     ).all()
     pax = tables.extra["passengers"]
@@ -134,11 +137,12 @@ def test_rejection_is_first_come_first_served_within_a_slot():
             "direction": ["X->Y", "Y->X", "X->Y", "Y->X"],
             "slot": [5, 5, 5, 5],
             "shortfall": [1, 0, 2, 1],
+            "lane_shortfall": [1, 0, 1, 0],  # q: one X->Y and the Y->X flight at the terminal
         }
     )
     out = rejected_flights(flights, schedule).set_index(["policy", "flight_id"])["rejected"]
-    assert list(out.loc["p"].sort_index()) == [False, False, True, False]  # last in: id 2
-    assert list(out.loc["q"].sort_index()) == [False, True, True, True]
+    assert list(out.loc["p"].sort_index()) == ["", "", "corridor", ""]  # last in: id 2
+    assert list(out.loc["q"].sort_index()) == ["", "terminal", "corridor", "terminal"]
 
 
 def test_spilled_passengers_can_be_charged_their_vertiport_wait():

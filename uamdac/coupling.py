@@ -143,26 +143,33 @@ def region_rows(
 
 def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
     """The served-flight rule: integer x with 0 <= x <= ``upper`` (flat min(F, K y), a fraction
-    of an aircraft rounded down) and every
-    row within capacity, of the largest total; exact, by an integer program through HiGHS.
+    of an aircraft rounded down) and every row within capacity, of the largest total; exact.
 
-    Where ``upper`` already fits every row it is the answer and no program is solved. Only the
-    served aircraft of rows that ``upper`` overloads, and of rows linked to them through a
-    shared aircraft, can lose anything, but the rows are few and the program small, so it is
-    solved over every column that some row holds. Among equal totals the one HiGHS returns is
-    kept (deterministic for the same input)."""
+    A served aircraft none of whose rows ``upper`` overloads keeps its upper bound: its rows
+    hold every aircraft at its bound, so no solution gains by serving fewer. The others form a
+    small integer program (the peaks of the day), solved through HiGHS as a linear program
+    first (its optimum is usually integral, and then it is the integer optimum) and by branch
+    and bound otherwise. Among equal totals the one HiGHS returns is kept (deterministic for
+    the same input)."""
     upper = np.floor(np.asarray(upper, dtype=np.float64))
-    if np.all(rows.load(upper) <= rows.capacity + 1e-9):
+    over = rows.load(upper) > rows.capacity + 1e-9
+    if not over.any():
         return upper
-    held = np.unique(rows.column)
-    local = np.searchsorted(held, rows.column)
-    n, m = held.size, rows.capacity.size
-    order = np.lexsort((rows.row, local))  # column-major entries
+    free = np.zeros(rows.size, bool)
+    free[rows.column[over[rows.row]]] = True
+    held = np.flatnonzero(free)
+    x = upper.copy()
+    # the fixed aircraft use capacity in the rows the program shares with them
+    fixed = ~free[rows.column]
+    room = rows.capacity - np.bincount(
+        rows.row[fixed], weights=upper[rows.column[fixed]], minlength=rows.capacity.size
+    )
+    entry = free[rows.column]
+    local = np.searchsorted(held, rows.column[entry])
+    used_rows, row_index = np.unique(rows.row[entry], return_inverse=True)
+    n, m = held.size, used_rows.size
+    order = np.lexsort((row_index, local))  # column-major entries
     starts = np.searchsorted(local[order], np.arange(n + 1)).astype(np.int32)
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("threads", 1)
-    h.setOptionValue("mip_rel_gap", 0.0)
     lp = highspy.HighsLp()
     lp.num_col_ = n
     lp.num_row_ = m
@@ -171,21 +178,33 @@ def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
     lp.col_lower_ = np.zeros(n)
     lp.col_upper_ = upper[held]
     lp.row_lower_ = np.full(m, -highspy.kHighsInf)
-    lp.row_upper_ = rows.capacity
+    lp.row_upper_ = np.maximum(room[used_rows], 0.0)
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
     lp.a_matrix_.start_ = starts
-    lp.a_matrix_.index_ = rows.row[order].astype(np.int32)
+    lp.a_matrix_.index_ = row_index[order].astype(np.int32)
     lp.a_matrix_.value_ = np.ones(order.size)
-    lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+    value = run_program(lp)
+    if np.abs(value - np.rint(value)).max(initial=0.0) > 1e-7:
+        lp.integrality_ = [highspy.HighsVarType.kInteger] * n
+        value = run_program(lp)
+    x[held] = np.rint(value)
+    return x
+
+
+def run_program(lp: highspy.HighsLp) -> np.ndarray:
+    """Solve a served-flight program (a fresh HiGHS: re-running one whose integrality changed
+    after a solve was seen to return a wrong solution) and return its column values."""
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("threads", 1)
+    h.setOptionValue("mip_rel_gap", 0.0)
     h.passModel(lp)
     h.run()
     if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
         raise RuntimeError(
             f"served-flight rule: HiGHS stopped with {h.modelStatusToString(h.getModelStatus())}"
         )
-    x = upper.copy()
-    x[held] = np.rint(np.asarray(h.getSolution().col_value))
-    return x
+    return np.asarray(h.getSolution().col_value)
 
 
 def served_flights(

@@ -7,10 +7,15 @@ is one paper problem per corridor with a price on each served aircraft, which th
 solves (:func:`uamdac.dp.slot_costs`); the sum of their optima minus sum lambda C is a lower
 bound on the coupled optimum for any lambda >= 0.
 
-Every iterate's lanes are scored by the evaluator's served-flight rule
-(:func:`uamdac.coupling.max_served`), which makes them a feasible schedule of the coupled MILP
-with objective (1): the best of them is the answer. The first iterate (lambda = 0) is each
-corridor's own optimum, so the answer is never worse than planning without the terminals.
+Every iterate gives two feasible schedules of the coupled MILP: its lanes scored by the
+evaluator's served-flight rule (:func:`uamdac.coupling.max_served`), and a sequential re-plan
+(:func:`sequential`: corridor by corridor in a seeded order, each planned by the DP on the
+flights that still fit the terminal room the earlier ones left). The relaxed subproblem serves
+all or nothing at a price (a tie at the optimal price picks one side for every corridor
+alike), so its lanes alone can miss an optimum that gives a terminal's slots to some corridors
+only; the re-plan finds those. The best schedule is the answer, scored exactly at the end. The
+first iterate (lambda = 0) is each corridor's own optimum, so the answer is never worse than
+planning without the terminals.
 
 Multipliers move by projected subgradient steps with Polyak's step length
 theta (Z_best - L(lambda)) / |g|^2 on the subgradient g = row load of the relaxed x minus C;
@@ -63,23 +68,74 @@ def schedule_objective(
 def served_by(
     rows: RegionRows, y: dict[str, np.ndarray], F: dict[str, np.ndarray]
 ) -> dict[str, np.ndarray]:
-    """The served-flight rule's x for lanes y of the component."""
+    """The served-flight rule's x for lanes y of the component (exact)."""
     upper = {c.name: np.minimum(F[c.name], c.capacity * y[c.name]) for c in rows.corridors}
     return rows.split(max_served(rows, rows.flat(upper)))
 
 
-def repaired(
-    corridors: tuple[Corridor, ...],
-    y: dict[str, np.ndarray],
+def column_rows(rows: RegionRows) -> np.ndarray:
+    """(size, 2): the rows of each served aircraft (its departure and arrival), -1 for none."""
+    out = np.full((rows.size, 2), -1, dtype=np.int64)
+    order = np.argsort(rows.column, kind="stable")
+    column, row = rows.column[order], rows.row[order]
+    second = np.zeros(column.size, bool)
+    second[1:] = column[1:] == column[:-1]
+    out[column[~second], 0] = row[~second]
+    out[column[second], 1] = row[second]
+    return out
+
+
+def admit(want: np.ndarray, pair: np.ndarray, room: np.ndarray) -> np.ndarray:
+    """One corridor's served aircraft (flat, 2 T) within the rows' remaining ``room``, which it
+    uses up: each aircraft at most the room of its rows, then any row that the corridor's two
+    directions overfill together (departures and arrivals at one end in one slot) cut from its
+    last aircraft. A feasible, greedy x, not the served-flight rule's maximum."""
+    limit = np.where(pair >= 0, room[np.maximum(pair, 0)], np.inf).min(axis=1)
+    x = np.minimum(want, np.floor(limit))
+    held = pair >= 0
+    load = np.bincount(pair[held], weights=np.broadcast_to(x[:, None], pair.shape)[held],
+                       minlength=room.size)  # fmt: skip
+    for r in np.flatnonzero(load > room + 1e-9):
+        excess = load[r] - room[r]
+        for j in np.flatnonzero((pair == r).any(axis=1))[::-1]:
+            cut = min(excess, x[j])
+            x[j] -= cut
+            load[pair[j][pair[j] >= 0]] -= cut
+            excess -= cut
+            if excess <= 0:
+                break
+    room -= load
+    return x
+
+
+def sequential(
+    rows: RegionRows,
+    pair: np.ndarray,
+    order: np.ndarray,
     F: dict[str, np.ndarray],
     w: Weights,
-    rows: RegionRows,
     dp: DpBackend,
-) -> dict[str, np.ndarray]:
-    """A second candidate from an iterate: each corridor re-planned by the DP on the flights the
-    terminals admit under its lanes, so no lane is kept for a flight the terminal turns away."""
-    admitted = served_by(rows, y, F)
-    return {c.name: dp.solve(c, admitted[c.name], w).y for c in corridors}
+    y: dict[str, np.ndarray] | None = None,
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
+    """A feasible schedule and served x, corridor by corridor in ``order``: each takes the
+    terminal room the earlier ones left. With lanes ``y`` the lanes are kept and only the
+    flights are admitted; without, each corridor is re-planned by the DP on the flights that
+    still fit (so no lane is opened for a flight the terminal would turn away)."""
+    room = rows.capacity.copy()
+    width = 2 * rows.slots
+    lanes, served = {}, {}
+    for k in order:
+        c = rows.corridors[k]
+        part = pair[k * width : (k + 1) * width]
+        if y is None:
+            limit = np.where(part >= 0, room[np.maximum(part, 0)], np.inf).min(axis=1)
+            fits = np.minimum(F[c.name].reshape(-1), np.floor(limit)).reshape(2, rows.slots)
+            lanes[c.name] = dp.solve(c, fits, w).y
+        else:
+            lanes[c.name] = y[c.name]
+        want = np.minimum(F[c.name], c.capacity * lanes[c.name]).reshape(-1).astype(float)
+        served[c.name] = admit(want, part, room).reshape(2, rows.slots)
+    return lanes, served
 
 
 def decompose(
@@ -98,6 +154,7 @@ def decompose(
     started = time.perf_counter()
     slots = F[corridors[0].name].shape[1]
     rows = region_rows(corridors, capacity, slots)
+    pair = column_rows(rows)
     built = time.perf_counter()
     multipliers = np.zeros(rows.capacity.size)
     direction = np.zeros(rows.capacity.size)
@@ -118,9 +175,12 @@ def decompose(
             bound, stale = value, 0
         else:
             stale += 1
-        for candidate in (y, repaired(corridors, y, F, weights, rows, dp)):
-            score = schedule_objective(corridors, candidate, served_by(rows, candidate, F),
-                                       F, weights)  # fmt: skip
+        order = np.arange(len(corridors))
+        if iterations > 1:
+            order = np.random.default_rng(iterations).permutation(len(corridors))
+        replanned, admitted = sequential(rows, pair, order, F, weights, dp)
+        for candidate, served in ((y, served_by(rows, y, F)), (replanned, admitted)):
+            score = schedule_objective(corridors, candidate, served, F, weights)
             if score < best - 1e-9:
                 best, best_y = score, candidate
         if relative_gap(best, bound) <= gap or time.perf_counter() - started > time_limit_seconds:
@@ -135,6 +195,8 @@ def decompose(
             theta, stale = theta / 2, 0
         step = theta * max(best - value, 1e-6 * abs(best)) / norm
         multipliers = np.maximum(multipliers + step * direction, 0.0)
+    # the greedy admission above only bounds the best lanes' objective; score them exactly
+    best = min(best, schedule_objective(corridors, best_y, served_by(rows, best_y, F), F, weights))
     solved = time.perf_counter()
     bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
     result_gap = relative_gap(best, bound)

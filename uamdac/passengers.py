@@ -1,14 +1,16 @@
 """The passenger level (DESIGN §5; the paper's person-hours and mean travel time, Fig. 5).
 
 After the evaluator has scored a policy, every slot with shortfall s (aircraft the lanes could
-not take) rejects s of the flights that were to enter the corridor in it, and their
-passengers drive. The paper does not say which; here the corridor admits flights first come,
-first served, so the s flights with the **latest entry minutes in the slot** are rejected
-(equal minutes: the higher flight id first). Served passengers take their UAM door-to-door
-time plus ``slot_minutes`` for every slot they waited beyond their arrival slot; spilled
-passengers (at dispatch or at the corridor) take their drive time, plus the minutes between
-reaching the vertiport and the end of the slot they gave up in when ``dispatch.spill_counts_wait``
-is set; trips that were not captured keep their drive time.
+not take, or the terminal capacity turned away) rejects s of the flights that were to enter
+the corridor in it, and their passengers drive. The paper does not say which; here the
+corridor admits flights first come, first served, so the s flights with the **latest entry
+minutes in the slot** are rejected (equal minutes: the higher flight id first): the latest
+lane-shortfall ones at the corridor (the lanes were full), the next terminal-shortfall ones
+at the terminal (lanes had room, the region's terminal did not). Served passengers take their
+UAM door-to-door time plus ``slot_minutes`` for every slot they waited beyond their arrival
+slot; spilled passengers (at dispatch, the corridor or the terminal) take their drive time,
+plus the minutes between reaching the vertiport and the end of the slot they gave up in
+when ``dispatch.spill_counts_wait`` is set; trips that were not captured keep their drive time.
 
 Two populations are reported. The paper's Fig. 5 averages over the passengers offered UAM
 (its "14,241 total addressable passengers": captured at p_c, each of whom flies or drives);
@@ -28,8 +30,8 @@ from uamdac.config import DispatchConfig
 from uamdac.corridors import Horizon
 from uamdac.demand import Itinerary
 
-OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor")
-NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR = range(4)
+OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor", "spilled_terminal")
+NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR, SPILLED_TERMINAL = range(5)
 
 
 def mean(values: np.ndarray) -> float:
@@ -38,18 +40,24 @@ def mean(values: np.ndarray) -> float:
 
 
 def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFrame:
-    """mode × policy × flight_id → rejected, by the first-come-first-served rule: in each
-    corridor, direction and slot with shortfall s the s flights entering last are turned away."""
+    """mode × policy × flight_id → rejected (``corridor``, ``terminal`` or empty), by the
+    first-come-first-served rule: in each corridor, direction and slot the lane_shortfall
+    flights entering last are turned away at the corridor, the terminal_shortfall before them
+    at the terminal."""
     ordered = flights.sort_values(
         ["corridor", "direction", "entry_slot", "entry_minute", "flight_id"], kind="stable"
     )
     from_end = ordered.groupby(["corridor", "direction", "entry_slot"]).cumcount(ascending=False)
     ordered = ordered.assign(from_end=from_end.to_numpy())
-    shortfall = schedule[["mode", "policy", "corridor", "direction", "slot", "shortfall"]].rename(
-        columns={"slot": "entry_slot"}
-    )
+    shortfall = schedule[
+        ["mode", "policy", "corridor", "direction", "slot", "lane_shortfall", "shortfall"]
+    ].rename(columns={"slot": "entry_slot"})
     joined = shortfall.merge(ordered, on=["corridor", "direction", "entry_slot"])
-    joined["rejected"] = joined["from_end"] < joined["shortfall"]
+    joined["rejected"] = np.select(
+        [joined["from_end"] < joined["lane_shortfall"], joined["from_end"] < joined["shortfall"]],
+        ["corridor", "terminal"],
+        "",
+    )
     return joined[["mode", "policy", "flight_id", "rejected"]]
 
 
@@ -86,11 +94,11 @@ def passenger_outcomes(
     frames, rows = [], []
     for mode, policy in schedule[["mode", "policy"]].drop_duplicates().itertuples(index=False):
         mine = rejections[(rejections["mode"] == mode) & (rejections["policy"] == policy)]
-        rejected = np.zeros(len(itinerary.flights) + 1, bool)  # index -1: no flight
+        rejected = np.full(len(itinerary.flights) + 1, "", dtype=object)  # index -1: no flight
         rejected[mine["flight_id"].to_numpy()] = mine["rejected"].to_numpy()
         outcome = np.select(
-            [~captured, flight < 0, rejected[flight]],
-            [NOT_CAPTURED, SPILLED_DISPATCH, SPILLED_CORRIDOR],
+            [~captured, flight < 0, rejected[flight] == "corridor", rejected[flight] == "terminal"],
+            [NOT_CAPTURED, SPILLED_DISPATCH, SPILLED_CORRIDOR, SPILLED_TERMINAL],
             SERVED,
         )
         minutes = np.where(
@@ -98,7 +106,11 @@ def passenger_outcomes(
             uam + waited * horizon.slot_minutes,
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
-        reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
+        reason = np.select(
+            [outcome == SPILLED_CORRIDOR, outcome == SPILLED_TERMINAL],
+            ["corridor", "terminal"],
+            dispatch_reason,
+        )
         frames.append(
             pd.DataFrame(
                 {
@@ -128,6 +140,7 @@ def passenger_outcomes(
                 "passengers_captured": int(captured.sum()),
                 "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
                 "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
+                "passengers_spilled_terminal": int((outcome == SPILLED_TERMINAL).sum()),
                 "passengers_served": int((outcome == SERVED).sum()),
                 "person_hours_saved": float((drive - minutes).sum() / 60.0),
                 "mean_door_to_door_minutes": mean(minutes[captured]),

@@ -29,11 +29,6 @@ COUPLED_METHODS = {"highs": "highs", "decompose": "decompose", "dp": "decompose"
 """How each ``solver`` option solves a coupled component (``dp`` has no joint model: its exact
 DP is the decomposition's subproblem solver)."""
 
-AUTO_JOINT_MAX_CORRIDORS = 12
-"""``solver=auto``: components of at most this many corridors go to the joint HiGHS solve,
-larger ones to the decomposition (``make bench``, section network: the joint solve reaches the
-target gap first on small components and falls behind as the component grows)."""
-
 
 class AutoBackend:
     """The DP for every corridor whose state space is within its bound, HiGHS for the rest.
@@ -122,16 +117,12 @@ class CoupledSolver:
         """(method, why) for one component."""
         if self.method != "auto":
             return self.method, f"solver={self.method}"
-        if not all(self.dp.accepts(c) for c in component):
-            return "highs", "a corridor is above solver.max_transitions, so no exact DP"
-        if len(component) <= AUTO_JOINT_MAX_CORRIDORS:
-            return "highs", (
-                f"{len(component)} corridors <= {AUTO_JOINT_MAX_CORRIDORS}: the joint HiGHS "
-                "solve reaches the gap first"
-            )
-        return "decompose", (
-            f"{len(component)} corridors > {AUTO_JOINT_MAX_CORRIDORS}: the decomposition "
-            "reaches the gap first"
+        # measured (make bench, section network): on generated networks of 10-100 corridors
+        # the joint solve reaches solver.gap=0.005 while the decomposition's Lagrangian bound
+        # stays 0.5-2 % below its best schedule, so the joint solve reaches the gap first
+        return "highs", (
+            "the joint HiGHS solve reaches solver.gap first on coupled components "
+            "(the decomposition's Lagrangian bound stalls above it)"
         )
 
     def solve(
