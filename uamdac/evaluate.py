@@ -186,3 +186,48 @@ def aggregate(slots: pd.DataFrame, by: list[str], weights: Weights) -> pd.DataFr
         + weights.c_w * out["waste"]
     )
     return out.reset_index()
+
+
+def terminal_table(
+    schedule: pd.DataFrame, corridors: tuple[Corridor, ...], capacity: dict[str, int]
+) -> pd.DataFrame:
+    """Terminal operations per mode, policy, region and slot (``terminals.parquet``): served
+    departures in the slot plus served arrivals of flights that entered delta_e slots before,
+    against the region's capacity (NaN where unlimited), for every region a corridor touches.
+    The rows of a finite region are exactly the terminal rows of the MILP."""
+    slots = int(schedule["slot"].max()) + 1
+    parts = []
+    keys = ["mode", "policy"]
+    for (mode, policy), frame in schedule.groupby(keys, sort=False):
+        served = frame.set_index(["corridor", "direction"])["served"]
+        departures: dict[str, np.ndarray] = {}
+        arrivals: dict[str, np.ndarray] = {}
+        for c in corridors:
+            for d, label in enumerate(c.directions):
+                x = served.loc[(c.name, label)].to_numpy(dtype=float)
+                origin, destination = (c.a, c.b) if d == 0 else (c.b, c.a)
+                departures[origin] = departures.get(origin, np.zeros(slots)) + x
+                late = np.zeros(slots)
+                late[c.transit_slots :] = x[: max(slots - c.transit_slots, 0)]
+                arrivals[destination] = arrivals.get(destination, np.zeros(slots)) + late
+        for region in sorted(set(departures) | set(arrivals)):
+            out = departures.get(region, np.zeros(slots))
+            into = arrivals.get(region, np.zeros(slots))
+            parts.append(
+                pd.DataFrame(
+                    {
+                        "mode": mode,
+                        "policy": policy,
+                        "region": region,
+                        "slot": np.arange(slots),
+                        "time": frame["time"].to_numpy()[:slots],
+                        "departures": out,
+                        "arrivals": into,
+                        "operations": out + into,
+                        "ops_per_slot": float(capacity[region]) if region in capacity else np.nan,
+                    }
+                )
+            )
+    table = pd.concat(parts, ignore_index=True)
+    table["utilization"] = table["operations"] / table["ops_per_slot"]
+    return table

@@ -27,7 +27,7 @@ from uamdac.config import (
 from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
-from uamdac.evaluate import aggregate, slot_table
+from uamdac.evaluate import aggregate, slot_table, terminal_table
 from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
 from uamdac.passengers import passenger_outcomes
@@ -170,6 +170,8 @@ def run(
     metrics["component"] = [r.component if r else "" for r in rows]
     metrics["iterations"] = [r.iterations if r else 0 for r in rows]
     extra = dict(demand.tables)
+    if capacity:
+        extra["terminals"] = terminal_table(schedule, corridors, capacity)
     if demand.itinerary is not None:
         extra["passengers"], per_policy = passenger_outcomes(
             demand.itinerary, schedule, horizon, config.dispatch

@@ -32,6 +32,7 @@ if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
 
 TITLES = {
     "dynamic": "Dynamic (MILP)",
+    "dynamic_uncoupled": "Dynamic, terminals ignored",
     "fixed_split": "Fixed 50/50",
     "fixed_asymmetric": "Fixed asymmetric",
     "greedy": "Greedy reactive",
@@ -204,9 +205,47 @@ def travel_time_vs_lanes(rows: pd.DataFrame, path: Path) -> Path:
     return save(fig, path)
 
 
+def terminal_operations(terminals: pd.DataFrame, path: Path) -> Path:
+    """Terminal operations (departures + arrivals served) per slot against each region's
+    ops_per_slot (dashed), one panel per policy; regions without a finite capacity are left
+    out (nothing limits them)."""
+    rows = terminals[terminals["ops_per_slot"].notna()]
+    policies = list(dict.fromkeys(rows["policy"]))
+    regions = list(dict.fromkeys(rows["region"]))
+    palette = dict(zip(regions, sns.color_palette("deep", len(regions)), strict=True))
+    ncols = 2 if len(policies) > 1 else 1
+    nrows = int(np.ceil(len(policies) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    top = 1.1 * float(np.nanmax(rows[["operations", "ops_per_slot"]].to_numpy()))
+    for ax, policy in zip(axes.flat, policies, strict=False):
+        ax.set_ylim(0, top)
+        for region in regions:
+            part = rows[(rows["policy"] == policy) & (rows["region"] == region)]
+            edges = slot_edges(part)
+            ax.stairs(part["operations"], edges, color=palette[region], lw=1.5,
+                      label=f"operations {region}")  # fmt: skip
+            ax.stairs(part["ops_per_slot"], edges, color=palette[region], lw=1.0, ls="--",
+                      label=f"capacity {region}")  # fmt: skip
+        ax.set_title(TITLES.get(policy, policy))
+        ax.set_ylabel("operations / slot")
+        _hour_axis(ax)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(policies) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
+               bbox_to_anchor=(0.5, -0.06))  # fmt: skip
+    modes = ", ".join(dict.fromkeys(rows["mode"]))
+    fig.suptitle(f"Terminal operations against capacity per region ({modes})")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
     """The per-run figures in the printed mode (``evaluate.mode``): airspace demand, capacity
-    against demand per corridor, and the comparison bars."""
+    against demand per corridor, the comparison bars, and terminal operations against
+    capacity where a terminal capacity is finite."""
     schedule = tables.schedule[tables.schedule["mode"] == tables.summary["mode"].iloc[0]]
     corridors = list(dict.fromkeys(schedule["corridor"]))
     ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
@@ -225,6 +264,10 @@ def write_run_figures(tables: Tables, outdir: Path) -> list[Path]:
             capacity_vs_demand(schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png")
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
+    terminals = tables.extra.get("terminals")
+    if terminals is not None and terminals["ops_per_slot"].notna().any():
+        shown = terminals[terminals["mode"] == tables.summary["mode"].iloc[0]]
+        written.append(terminal_operations(shown, outdir / "terminal_operations.png"))
     return written
 
 
