@@ -13,9 +13,10 @@ evaluator's served-flight rule (:func:`uamdac.coupling.max_served`), and a seque
 flights that still fit the terminal room the earlier ones left). The relaxed subproblem serves
 all or nothing at a price (a tie at the optimal price picks one side for every corridor
 alike), so its lanes alone can miss an optimum that gives a terminal's slots to some corridors
-only; the re-plan finds those. The best schedule is the answer, scored exactly at the end. The
-first iterate (lambda = 0) is each corridor's own optimum, so the answer is never worse than
-planning without the terminals.
+only; the re-plan finds those. The best schedule, polished by coordinate descent over the
+corridors (:func:`polish`), is the answer, scored exactly at the end. The first iterate
+(lambda = 0) is each corridor's own optimum, so the answer is never worse than planning
+without the terminals.
 
 Multipliers move by projected subgradient steps with Polyak's step length
 theta (Z_best - L(lambda)) / |g|^2 on the subgradient g = row load of the relaxed x minus C;
@@ -42,6 +43,9 @@ log = logging.getLogger(__name__)
 
 PATIENCE = 5
 """Iterations without a better lower bound before the step factor theta is halved."""
+
+POLISH_SWEEPS = 5
+"""Coordinate-descent sweeps over the corridors of the best schedule (:func:`polish`)."""
 
 DEFLECTION = 0.5
 """Weight of the previous direction in the next (a deflected subgradient damps the zig-zag
@@ -138,6 +142,50 @@ def sequential(
     return lanes, served
 
 
+def polish(
+    rows: RegionRows,
+    pair: np.ndarray,
+    y: dict[str, np.ndarray],
+    F: dict[str, np.ndarray],
+    w: Weights,
+    dp: DpBackend,
+) -> dict[str, np.ndarray]:
+    """Coordinate descent from lanes y: each corridor in turn is re-planned by the DP on the
+    flights that fit the terminal room the others leave (their served x held), and keeps the
+    new lanes only if its own cost (1) falls; sweeps until one changes nothing, at most
+    ``POLISH_SWEEPS``. Never worse than y."""
+    served = served_by(rows, y, F)
+    width = 2 * rows.slots
+    lanes = dict(y)
+    held = pair >= 0
+    for _ in range(POLISH_SWEEPS):
+        room = rows.capacity - rows.load(rows.flat(served))
+        changed = False
+        for k, c in enumerate(rows.corridors):
+            part = pair[k * width : (k + 1) * width]
+            own = np.bincount(part[held[k * width : (k + 1) * width]],
+                              weights=np.broadcast_to(served[c.name].reshape(-1)[:, None],
+                                                      part.shape)[part >= 0],
+                              minlength=room.size)  # fmt: skip
+            room += own
+            limit = np.where(part >= 0, room[np.maximum(part, 0)], np.inf).min(axis=1)
+            fits = np.minimum(F[c.name].reshape(-1), np.floor(limit)).reshape(2, rows.slots)
+            trial = dp.solve(c, fits, w).y
+            want = np.minimum(F[c.name], c.capacity * trial).reshape(-1).astype(float)
+            spare = room.copy()
+            x = admit(want, part, spare).reshape(2, rows.slots)
+            one = (c,)
+            before = schedule_objective(one, {c.name: lanes[c.name]}, served, F, w)
+            after = schedule_objective(one, {c.name: trial}, {c.name: x}, F, w)
+            if after < before - 1e-9:
+                lanes[c.name], served[c.name], room, changed = trial, x, spare, True
+            else:
+                room -= own
+        if not changed:
+            break
+    return lanes
+
+
 def decompose(
     corridors: tuple[Corridor, ...],
     F: dict[str, np.ndarray],
@@ -195,8 +243,10 @@ def decompose(
             theta, stale = theta / 2, 0
         step = theta * max(best - value, 1e-6 * abs(best)) / norm
         multipliers = np.maximum(multipliers + step * direction, 0.0)
-    # the greedy admission above only bounds the best lanes' objective; score them exactly
-    best = min(best, schedule_objective(corridors, best_y, served_by(rows, best_y, F), F, weights))
+    # the greedy admission of the re-plans and the polish only bound the objective of their
+    # lanes (the served-flight rule admits at least as much); score the answer exactly
+    best_y = polish(rows, pair, best_y, F, weights, dp)
+    best = schedule_objective(corridors, best_y, served_by(rows, best_y, F), F, weights)
     solved = time.perf_counter()
     bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
     result_gap = relative_gap(best, bound)
