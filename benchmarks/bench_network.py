@@ -1,69 +1,88 @@
-"""Coupled networks (issue 11, item 10b): the decomposition against the joint HiGHS solve, both
-to solver.gap = 0.5 %, on the seeded generated networks of ``benchmarks/network.py`` with
-|E| = 10, 30, 100, 300 corridors between max(5, |E|/5) regions.
+"""Networks (issue 10): trip assignment to many corridors against the single-corridor pipeline,
+per 100k trips, and the bay_area default run in-process.
 
-Each case is solved once (a joint solve of 100 corridors takes minutes; the ratios are of
-numbers measured side by side in this process). The decomposition stops at the gap, after
-``MAX_ITERATIONS`` price updates or after ``DECOMPOSE_SECONDS``; the joint solve at the gap or
-after ``JOINT_SECONDS``. At |E| = 300 the joint solve is skipped: at |E| = 100 it already needs
-minutes, and its growth with |E| (the rows of this table) puts 300 far past its limit.
-"""
+Targets: the network's regions + capture + dispatch + entry within 1.5x of cc_sv's per 100k
+trips (the ratio is measured side by side in this process); the bay_area run <= 2 s."""
 
 from __future__ import annotations
 
-import time
+import dataclasses
+from pathlib import Path
 
-from benchmarks import Row
-from benchmarks.network import generate
-from uamdac.coupling import components
-from uamdac.decompose import decompose
-from uamdac.dp import DpBackend
-from uamdac.model import solve_joint
-from uamdac.results import Weights
+from hydra import compose, initialize_config_dir
 
-GAP = 0.005
-MAX_ITERATIONS = 200
-DECOMPOSE_SECONDS = 30.0
-JOINT_SECONDS = 300.0
-SIZES = (10, 30, 100, 300)
-JOINT_SIZES = (10, 30, 100)
+from benchmarks import Row, median_seconds
+from uamdac import pipeline
+from uamdac.app import typed_config
+from uamdac.config import DispatchConfig, NetworkConfig, SyntheticDemandConfig, register_configs
+from uamdac.corridors import Horizon, build_corridors
+from uamdac.demand import synthetic
+from uamdac.demand.trips import build
+from uamdac.network import load_network
+
+ROOT = Path(__file__).resolve().parents[1]
+TRIPS = 100_000
+DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
+
+
+def composed(*overrides: str):
+    register_configs()
+    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "conf")):
+        return typed_config(compose(config_name="config", overrides=list(overrides)))
+
+
+def day_of(name: str):
+    """A network's synthetic day scaled to TRIPS trips, with what ``build`` needs."""
+    config = composed(f"network={name}")
+    network = load_network(NetworkConfig(name=name))
+    flows = network.flows
+    total = 2 * flows["commuters"].sum() + flows["other_trips"].sum()
+    demand = dataclasses.replace(SyntheticDemandConfig(), scale=TRIPS / total)
+    trips = synthetic.generate_trips(demand, network)
+    return trips, demand, build_corridors(config), network
 
 
 def run(repeats: int) -> list[Row]:
-    rows = []
-    weights = Weights()
-    for size in SIZES:
-        net = generate(size, max(5, size // 5), seed=0)
-        coupled, alone = components(net.corridors, net.capacity)
-        section = f"network |E|={size}, R={max(5, size // 5)}"
-        note = f"{len(coupled)} component(s), {len(alone)} uncoupled"
-        started = time.perf_counter()
-        dec = [
-            decompose(
-                c, net.F, weights, net.capacity, DpBackend(), GAP, MAX_ITERATIONS, DECOMPOSE_SECONDS
-            )[1]
-            for c in coupled
-        ]
-        dec_seconds = time.perf_counter() - started
-        dec_objective = sum(r.objective for r in dec)
-        dec_gap = max(r.gap for r in dec)
-        rows.append(Row(section, "decompose wall", dec_seconds, "s", note))
-        rows.append(Row(section, "decompose gap", dec_gap, "", f"target {GAP}; "
-                        f"{sum(r.iterations for r in dec)} iterations"))  # fmt: skip
-        if size not in JOINT_SIZES:
-            rows.append(Row(section, "joint HiGHS", "skipped", "", "hopeless (see docstring)"))
-            continue
-        started = time.perf_counter()
-        joint = [
-            solve_joint(c, net.F, weights, net.capacity, GAP, JOINT_SECONDS)[1] for c in coupled
-        ]
-        joint_seconds = time.perf_counter() - started
-        joint_objective = sum(r.objective for r in joint)
-        rows.append(Row(section, "joint HiGHS wall", joint_seconds, "s",
-                        f"status {','.join(sorted({r.status for r in joint}))}"))  # fmt: skip
-        rows.append(Row(section, "joint HiGHS gap", max(r.gap for r in joint), "", ""))
-        rows.append(Row(section, "ratio joint/decompose wall", joint_seconds / dec_seconds, "x",
-                        "target >= 5 at |E|=100 (at equal gap)"))  # fmt: skip
-        rows.append(Row(section, "ratio decompose/joint objective", dec_objective / joint_objective,
-                        "x", "1 = the same schedule cost"))  # fmt: skip
-    return rows
+    dispatch = DispatchConfig()
+    seconds = {}
+    for name in ("cc_sv", "bay_area"):
+        trips, demand, corridors, network = day_of(name)
+        per = TRIPS / len(trips)
+        seconds[name] = per * median_seconds(
+            lambda t=trips, d=demand, c=corridors, n=network: build(
+                t, d, dispatch, DAY, c, n, "synthetic"
+            ),
+            repeats,
+        )
+    bay_area = composed("network=bay_area")
+    section = "networks"
+    return [
+        Row(
+            section,
+            "cc_sv: regions + capture + dispatch + entry",
+            seconds["cc_sv"],
+            "s",
+            "per 100k trips, 1 corridor",
+        ),
+        Row(
+            section,
+            "bay_area: regions + capture + dispatch + entry",
+            seconds["bay_area"],
+            "s",
+            "per 100k trips, 5 corridors",
+        ),
+        Row(
+            section,
+            "bay_area / cc_sv per 100k trips",
+            seconds["bay_area"] / seconds["cc_sv"],
+            "x",
+            "target <= 1.5",
+        ),
+        Row(
+            section,
+            "bay_area default run in-process",
+            median_seconds(lambda: pipeline.run(bay_area), max(1, repeats // 2)),
+            "s",
+            "5 policies, 2 modes, passengers; target <= 2 s",
+        ),
+    ]

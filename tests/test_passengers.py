@@ -13,7 +13,7 @@ from conftest import compose_cfg
 from uamdac.app import typed_config
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
-from uamdac.passengers import rejected_flights
+from uamdac.passengers import AT_CORRIDOR, AT_TERMINAL, rejected_flights
 from uamdac.pipeline import run
 
 PAPER = {"captured": 14241, "spilled": 5113, "aircraft": 2280, "am_peak": 39, "pm_peak": 50,
@@ -141,8 +141,8 @@ def test_rejection_is_first_come_first_served_within_a_slot():
         }
     )
     out = rejected_flights(flights, schedule).set_index(["policy", "flight_id"])["rejected"]
-    assert list(out.loc["p"].sort_index()) == ["", "", "corridor", ""]  # last in: id 2
-    assert list(out.loc["q"].sort_index()) == ["", "terminal", "corridor", "terminal"]
+    assert list(out.loc["p"].sort_index()) == [0, 0, AT_CORRIDOR, 0]  # last in: id 2
+    assert list(out.loc["q"].sort_index()) == [0, AT_TERMINAL, AT_CORRIDOR, AT_TERMINAL]
 
 
 def test_spilled_passengers_can_be_charged_their_vertiport_wait():

@@ -10,7 +10,8 @@ at the terminal (lanes had room, the region's terminal did not). Served passenge
 UAM door-to-door time plus ``slot_minutes`` for every slot they waited beyond their arrival
 slot; spilled passengers (at dispatch, the corridor or the terminal) take their drive time,
 plus the minutes between reaching the vertiport and the end of the slot they gave up in
-when ``dispatch.spill_counts_wait`` is set; trips that were not captured keep their drive time.
+when ``dispatch.spill_counts_wait`` is set; trips that were not captured keep their drive
+time.
 
 Two populations are reported. The paper's Fig. 5 averages over the passengers offered UAM
 (its "14,241 total addressable passengers": captured at p_c, each of whom flies or drives);
@@ -31,7 +32,27 @@ from uamdac.corridors import Horizon
 from uamdac.demand import Itinerary
 
 OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor", "spilled_terminal")
+TEXT = pd.Series([""]).dtype
+"""pandas' default text dtype (the one a column of Python strings gets)."""
 NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR, SPILLED_TERMINAL = range(5)
+
+
+SPILL_REASONS = ("", "wait", "closed", "corridor", "terminal")
+"""Why a passenger drove ('' when not spilled): the dispatch reasons, then the corridor's and
+the terminal's."""
+CORRIDOR_REASON = SPILL_REASONS.index("corridor")
+TERMINAL_REASON = SPILL_REASONS.index("terminal")
+
+AT_CORRIDOR, AT_TERMINAL = 1, 2
+"""Codes of :func:`rejected_flights` (0: the flight flies)."""
+
+
+def labels(
+    vocabulary: tuple[str, ...] | list[str], codes: np.ndarray
+) -> pd.api.extensions.ExtensionArray:
+    """A text column from codes into a small vocabulary: taken from one short text array, so a
+    table of millions of rows converts a handful of strings, not millions."""
+    return pd.Series(list(vocabulary), dtype=TEXT).array.take(codes)
 
 
 def mean(values: np.ndarray) -> float:
@@ -40,10 +61,10 @@ def mean(values: np.ndarray) -> float:
 
 
 def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFrame:
-    """mode × policy × flight_id → rejected (``corridor``, ``terminal`` or empty), by the
-    first-come-first-served rule: in each corridor, direction and slot the lane_shortfall
-    flights entering last are turned away at the corridor, the terminal_shortfall before them
-    at the terminal."""
+    """mode × policy × flight_id → rejected (0 flies, :data:`AT_CORRIDOR`, :data:`AT_TERMINAL`),
+    by the first-come-first-served rule: in each corridor, direction and slot the
+    lane_shortfall flights entering last are turned away at the corridor, the
+    terminal_shortfall before them at the terminal."""
     ordered = flights.sort_values(
         ["corridor", "direction", "entry_slot", "entry_minute", "flight_id"], kind="stable"
     )
@@ -55,10 +76,34 @@ def rejected_flights(flights: pd.DataFrame, schedule: pd.DataFrame) -> pd.DataFr
     joined = shortfall.merge(ordered, on=["corridor", "direction", "entry_slot"])
     joined["rejected"] = np.select(
         [joined["from_end"] < joined["lane_shortfall"], joined["from_end"] < joined["shortfall"]],
-        ["corridor", "terminal"],
-        "",
+        [AT_CORRIDOR, AT_TERMINAL],
+        0,
     )
     return joined[["mode", "policy", "flight_id", "rejected"]]
+
+
+def passenger_metrics(
+    captured: np.ndarray,
+    positive: np.ndarray,
+    outcome: np.ndarray,
+    drive: np.ndarray,
+    minutes: np.ndarray,
+) -> dict[str, float | int]:
+    """The passenger metrics of a set of addressable trips (one corridor's, or the network's)."""
+    return {
+        "addressable_trips": int(captured.size),
+        "positive_advantage_trips": int(positive.sum()),
+        "passengers_captured": int(captured.sum()),
+        "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
+        "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
+        "passengers_spilled_terminal": int((outcome == SPILLED_TERMINAL).sum()),
+        "passengers_served": int((outcome == SERVED).sum()),
+        "person_hours_saved": float((drive - minutes).sum() / 60.0),
+        "mean_door_to_door_minutes": mean(minutes[captured]),
+        "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
+        "mean_door_to_door_minutes_all_trips": mean(minutes),
+        "mean_door_to_door_minutes_all_trips_no_uam": mean(drive),
+    }
 
 
 def passenger_outcomes(
@@ -66,9 +111,10 @@ def passenger_outcomes(
     schedule: pd.DataFrame,
     horizon: Horizon,
     dispatch: DispatchConfig,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
+) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
     """The ``passengers.parquet`` table (one row per evaluation mode × policy × addressable
-    trip) and the passenger metrics (one row per mode × policy, with the itinerary's corridor)."""
+    trip), the passenger metrics per mode × policy × corridor (every corridor of the network,
+    fed or not) and the network's totals per mode × policy."""
     trips, boarding = itinerary.trips, itinerary.passengers
     n = len(trips)
     captured = trips["captured"].to_numpy(bool)
@@ -85,19 +131,27 @@ def passenger_outcomes(
     if dispatch.spill_counts_wait:
         gave_up_at = horizon.start_minute + (boarding["leave_slot"] + 1) * horizon.slot_minutes
         lost[who] = (gave_up_at - boarding["arrival_minute"]).to_numpy()
-    dispatch_reason = np.full(n, "", dtype=object)
-    dispatch_reason[who] = boarding["spill_reason"].to_numpy()
+    dispatch_reason = np.zeros(n, np.int64)  # codes into SPILL_REASONS
+    dispatch_reason[who] = pd.Index(SPILL_REASONS).get_indexer(boarding["spill_reason"])
 
-    direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
+    direction = (trips["origin_region"] + "->" + trips["destination_region"]).array
+    corridor = trips["corridor"].to_numpy()
+    positive = (trips["advantage_minutes"] > 0).to_numpy()
+    on = {name: corridor == name for name in itinerary.corridors}
 
     rejections = rejected_flights(itinerary.flights, schedule)
-    frames, rows = [], []
+    frames, rows, totals = [], [], []
     for mode, policy in schedule[["mode", "policy"]].drop_duplicates().itertuples(index=False):
         mine = rejections[(rejections["mode"] == mode) & (rejections["policy"] == policy)]
-        rejected = np.full(len(itinerary.flights) + 1, "", dtype=object)  # index -1: no flight
+        rejected = np.zeros(len(itinerary.flights) + 1, np.int64)  # index -1: no flight
         rejected[mine["flight_id"].to_numpy()] = mine["rejected"].to_numpy()
         outcome = np.select(
-            [~captured, flight < 0, rejected[flight] == "corridor", rejected[flight] == "terminal"],
+            [
+                ~captured,
+                flight < 0,
+                rejected[flight] == AT_CORRIDOR,
+                rejected[flight] == AT_TERMINAL,
+            ],
             [NOT_CAPTURED, SPILLED_DISPATCH, SPILLED_CORRIDOR, SPILLED_TERMINAL],
             SERVED,
         )
@@ -108,52 +162,44 @@ def passenger_outcomes(
         )
         reason = np.select(
             [outcome == SPILLED_CORRIDOR, outcome == SPILLED_TERMINAL],
-            ["corridor", "terminal"],
+            [CORRIDOR_REASON, TERMINAL_REASON],
             dispatch_reason,
         )
         frames.append(
             pd.DataFrame(
                 {
-                    "mode": mode,
-                    "policy": policy,
+                    "mode": labels([mode], np.zeros(n, np.int64)),
+                    "policy": labels([policy], np.zeros(n, np.int64)),
                     "passenger_id": trips["passenger_id"].to_numpy(),
                     "captured": captured,
+                    "corridor": trips["corridor"].array,
                     "direction": direction,
-                    "origin_vertiport": trips["origin_vertiport"].to_numpy(),
-                    "destination_vertiport": trips["destination_vertiport"].to_numpy(),
+                    "origin_vertiport": trips["origin_vertiport"].array,
+                    "destination_vertiport": trips["destination_vertiport"].array,
                     "arrival_slot": arrival_slot,
                     "flight_id": flight,
-                    "outcome": np.array(OUTCOMES)[outcome],
-                    "spill_reason": reason,
+                    "outcome": labels(OUTCOMES, outcome),
+                    "spill_reason": labels(SPILL_REASONS, reason),
                     "drive_minutes": drive,
                     "door_to_door_minutes": minutes,
                 }
             )
         )
-        rows.append(
-            {
-                "mode": mode,
-                "policy": policy,
-                "corridor": itinerary.corridor,
-                "addressable_trips": n,
-                "positive_advantage_trips": itinerary.counts["positive_advantage"],
-                "passengers_captured": int(captured.sum()),
-                "passengers_spilled_dispatch": int((outcome == SPILLED_DISPATCH).sum()),
-                "passengers_spilled_corridor": int((outcome == SPILLED_CORRIDOR).sum()),
-                "passengers_spilled_terminal": int((outcome == SPILLED_TERMINAL).sum()),
-                "passengers_served": int((outcome == SERVED).sum()),
-                "person_hours_saved": float((drive - minutes).sum() / 60.0),
-                "mean_door_to_door_minutes": mean(minutes[captured]),
-                "mean_door_to_door_minutes_no_uam": mean(drive[captured]),
-                "mean_door_to_door_minutes_all_trips": float(minutes.mean()),
-                "mean_door_to_door_minutes_all_trips_no_uam": float(drive.mean()),
-            }
-        )
+        key = {"mode": mode, "policy": policy}
+        for name, mine in on.items():
+            rows.append(
+                key
+                | {"corridor": name}
+                | passenger_metrics(
+                    captured[mine], positive[mine], outcome[mine], drive[mine], minutes[mine]
+                )
+            )
+        totals.append(key | passenger_metrics(captured, positive, outcome, drive, minutes))
     table = pd.concat(frames, ignore_index=True)
     for column in ("arrival_slot", "flight_id"):  # -1: none
         table[column] = table[column].astype("Int64").mask(table[column] < 0)
     table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table, pd.DataFrame(rows)
+    return table, pd.DataFrame(rows), pd.DataFrame(totals)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:

@@ -30,6 +30,7 @@ from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table, terminal_table
 from uamdac.files import write_parquet
 from uamdac.model import HighsBackend
+from uamdac.network import Network, load_network
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
 from uamdac.solvers import COUPLED_METHODS, AutoBackend, Backend, CoupledSolver
@@ -90,10 +91,17 @@ def make_coupled(solver: Any) -> CoupledSolver:
     )
 
 
-def terminal_capacity(config: Config) -> dict[str, int]:
+def terminal_capacity(config: Config, network: Network | None = None) -> dict[str, int]:
     """The run's finite terminal capacities, region -> aircraft operations per slot: the one
-    place the pipeline learns them. The bundled default network has none."""
-    return {}
+    place the pipeline learns them. ``regions.csv``'s ops_per_slot times
+    ``network.terminal_scale``, rounded half up (the bundled cc_sv has none, so the default
+    run is the paper's)."""
+    network = network or load_network(config.network)
+    scale = config.network.terminal_scale
+    return {
+        region: int(np.floor(ops * scale + 0.5))
+        for region, ops in network.terminal_capacity().items()
+    }
 
 
 def config_columns(config: Config) -> dict[str, Any]:
@@ -113,8 +121,8 @@ def config_columns(config: Config) -> dict[str, Any]:
             elif isinstance(value, bool | int | float | str):
                 flat[key] = value
 
-    for group in ("demand", "dispatch", "corridor", "policy", "forecast", "solver", "evaluate",
-                  "horizon"):  # fmt: skip
+    for group in ("network", "demand", "dispatch", "corridor", "policy", "forecast", "solver",
+                  "evaluate", "horizon"):  # fmt: skip
         walk(group, getattr(config, group))
     return flat
 
@@ -150,10 +158,12 @@ def run(
     metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
     by_name = {c.name: c for c in corridors}
-    for column in ("lanes", "capacity", "tau"):
+    for column in ("transit_slots", "tau", "capacity", "lanes"):
         metrics.insert(
             3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
         )
+    for column, end in (("region_b", "b"), ("region_a", "a")):  # the corridor's two regions
+        metrics.insert(3, column, metrics["corridor"].map(lambda n, e=end: getattr(by_name[n], e)))
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
     rows = [solves.get((p, e)) for p, e in zip(metrics["policy"], metrics["corridor"], strict=True)]
     metrics["solver"] = [r.solver if r else "none" for r in rows]
@@ -173,12 +183,13 @@ def run(
     if capacity:
         extra["terminals"] = terminal_table(schedule, corridors, capacity)
     if demand.itinerary is not None:
-        extra["passengers"], per_policy = passenger_outcomes(
+        extra["passengers"], per_corridor, network_totals = passenger_outcomes(
             demand.itinerary, schedule, horizon, config.dispatch
         )
-        metrics = metrics.merge(per_policy, on=["mode", "policy", "corridor"], how="left")
+        metrics = metrics.merge(per_corridor, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
+    metrics["network.name"] = load_network(config.network).name  # a folder's own name
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
     metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
@@ -192,9 +203,7 @@ def run(
     seconds = once.groupby("policy")[["build_seconds", "solve_seconds"]].sum(min_count=1)
     summary = summary.merge(seconds, on="policy", how="left")
     if demand.itinerary is not None:
-        summary = summary.merge(
-            per_policy.drop(columns="corridor"), on=["mode", "policy"], how="left"
-        )
+        summary = summary.merge(network_totals, on=["mode", "policy"], how="left")
     summary = summary.sort_values("policy", key=lambda s: s.map(order), kind="stable")
 
     return Tables(
