@@ -141,7 +141,7 @@ def region_rows(
     )
 
 
-def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
+def max_served(rows: RegionRows, upper: np.ndarray, exact: bool = True) -> np.ndarray:
     """The served-flight rule: integer x with 0 <= x <= ``upper`` (flat min(F, K y), a fraction
     of an aircraft rounded down) and every row within capacity, of the largest total; exact.
 
@@ -150,7 +150,9 @@ def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
     small integer program (the peaks of the day), solved through HiGHS as a linear program
     first (its optimum is usually integral, and then it is the integer optimum) and by branch
     and bound otherwise. Among equal totals the one HiGHS returns is kept (deterministic for
-    the same input)."""
+    the same input). ``exact=False`` rounds a fractional linear optimum down instead (still
+    feasible, at most one aircraft short per fractional value: the decomposition's quick score
+    of an iterate)."""
     upper = np.floor(np.asarray(upper, dtype=np.float64))
     over = rows.load(upper) > rows.capacity + 1e-9
     if not over.any():
@@ -184,7 +186,9 @@ def max_served(rows: RegionRows, upper: np.ndarray) -> np.ndarray:
     lp.a_matrix_.index_ = row_index[order].astype(np.int32)
     lp.a_matrix_.value_ = np.ones(order.size)
     value = run_program(lp)
-    if np.abs(value - np.rint(value)).max(initial=0.0) > 1e-7:
+    if not exact:
+        value = np.floor(value + 1e-7)
+    elif np.abs(value - np.rint(value)).max(initial=0.0) > 1e-7:
         lp.integrality_ = [highspy.HighsVarType.kInteger] * n
         value = run_program(lp)
     x[held] = np.rint(value)

@@ -8,15 +8,16 @@ solves (:func:`uamdac.dp.slot_costs`); the sum of their optima minus sum lambda 
 bound on the coupled optimum for any lambda >= 0.
 
 Every iterate gives two feasible schedules of the coupled MILP: its lanes scored by the
-evaluator's served-flight rule (:func:`uamdac.coupling.max_served`), and a sequential re-plan
-(:func:`sequential`: corridor by corridor in a seeded order, each planned by the DP on the
-flights that still fit the terminal room the earlier ones left). The relaxed subproblem serves
-all or nothing at a price (a tie at the optimal price picks one side for every corridor
-alike), so its lanes alone can miss an optimum that gives a terminal's slots to some corridors
-only; the re-plan finds those. The best schedule, polished by coordinate descent over the
-corridors (:func:`polish`), is the answer, scored exactly at the end. The first iterate
-(lambda = 0) is each corridor's own optimum, so the answer is never worse than planning
-without the terminals.
+evaluator's served-flight rule (:func:`uamdac.coupling.max_served`, its linear optimum rounded
+down: a feasible score that bounds the exact one), and a sequential re-plan
+(:func:`sequential`, every ``REPLAN_EVERY`` iterates: corridor by corridor in a seeded order,
+each planned by the DP on the flights that still fit the terminal room the earlier ones left).
+The relaxed subproblem serves all or nothing at a price (a tie at the optimal price picks one
+side for every corridor alike), so its lanes alone can miss an optimum that gives a terminal's
+slots to some corridors only; the re-plan finds those. The best schedule, polished by
+coordinate descent over the corridors (:func:`polish`), is the answer, scored exactly at the
+end. The first iterate (lambda = 0) is each corridor's own optimum, so the answer is never
+worse than planning without the terminals.
 
 Multipliers move by projected subgradient steps with Polyak's step length
 theta (Z_best - L(lambda)) / |g|^2 on the subgradient g = row load of the relaxed x minus C;
@@ -44,6 +45,10 @@ log = logging.getLogger(__name__)
 PATIENCE = 5
 """Iterations without a better lower bound before the step factor theta is halved."""
 
+REPLAN_EVERY = 5
+"""Iterates that also get a sequential re-plan: the first and every fifth (a re-plan costs a
+DP per corridor, as much as the iterate itself)."""
+
 POLISH_SWEEPS = 5
 """Coordinate-descent sweeps over the corridors of the best schedule (:func:`polish`)."""
 
@@ -70,11 +75,12 @@ def schedule_objective(
 
 
 def served_by(
-    rows: RegionRows, y: dict[str, np.ndarray], F: dict[str, np.ndarray]
+    rows: RegionRows, y: dict[str, np.ndarray], F: dict[str, np.ndarray], exact: bool = True
 ) -> dict[str, np.ndarray]:
-    """The served-flight rule's x for lanes y of the component (exact)."""
+    """The served-flight rule's x for lanes y of the component (``exact=False``: the quick,
+    feasible lower estimate of :func:`max_served`)."""
     upper = {c.name: np.minimum(F[c.name], c.capacity * y[c.name]) for c in rows.corridors}
-    return rows.split(max_served(rows, rows.flat(upper)))
+    return rows.split(max_served(rows, rows.flat(upper), exact))
 
 
 def column_rows(rows: RegionRows) -> np.ndarray:
@@ -226,8 +232,10 @@ def decompose(
         order = np.arange(len(corridors))
         if iterations > 1:
             order = np.random.default_rng(iterations).permutation(len(corridors))
-        replanned, admitted = sequential(rows, pair, order, F, weights, dp)
-        for candidate, served in ((y, served_by(rows, y, F)), (replanned, admitted)):
+        candidates = [(y, served_by(rows, y, F, exact=False))]
+        if iterations % REPLAN_EVERY == 1 or REPLAN_EVERY == 1:
+            candidates.append(sequential(rows, pair, order, F, weights, dp))
+        for candidate, served in candidates:
             score = schedule_objective(corridors, candidate, served, F, weights)
             if score < best - 1e-9:
                 best, best_y = score, candidate
