@@ -249,11 +249,19 @@ preference: the first spot at least ``LABEL_GAP`` degrees from every label alrea
 LABEL_GAP = 0.15
 
 
-def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
+def network_map(
+    network: Network,
+    demand: pd.DataFrame,
+    path: Path,
+    utilization: dict[str, float] | None = None,
+    policy: str = "",
+) -> Path:
     """The network on lon/lat axes: vertiports as points (one colour per region), each
     corridor a line between its regions' vertiport centroids whose width is the day's demand
     (aircraft, both directions), labelled with its name and that count. No map tiles: the
-    points are the geography."""
+    points are the geography. With ``utilization`` (region -> peak terminal operations /
+    ops_per_slot under ``policy``) each finite region's centroid is a larger square coloured
+    by it and labelled with the percentage."""
     fig, ax = plt.subplots(figsize=(8.5, 8.0))
     palette = dict(zip(network.region_ids, sns.color_palette("deep", len(network.regions)),
                        strict=True))  # fmt: skip
@@ -281,6 +289,12 @@ def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
         lat, lon = network.centroid(region.region)
         ax.scatter([lon], [lat], marker="s", s=60, color=palette[region.region], zorder=2,
                    edgecolor="black", linewidth=0.8)  # fmt: skip
+        if utilization and region.region in utilization:
+            peak = utilization[region.region]
+            shown = ax.scatter([lon], [lat], marker="s", s=260, c=[peak], cmap="OrRd", vmin=0,
+                               vmax=1, zorder=5, edgecolor="black", linewidth=1.0)  # fmt: skip
+            ax.annotate(f"peak {peak:.0%}", (lon, lat), xytext=(0, -16), textcoords="offset points",
+                        ha="center", fontsize=8, zorder=6)  # fmt: skip
     ax.set_aspect(1.0 / np.cos(np.radians(float(network.port_lat.mean()))))
     ax.margins(0.08)
     ax.set_xlabel("longitude (°)")
@@ -288,9 +302,27 @@ def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8, frameon=True, title="regions (square: corridor end)",
               title_fontsize=8)  # fmt: skip
-    ax.set_title(f"Network {network.name}: corridors drawn as wide as the day's demand")
+    title = f"Network {network.name}: corridors drawn as wide as the day's demand"
+    if utilization:
+        fig.colorbar(shown, ax=ax, shrink=0.5, label=f"peak terminal utilization ({policy})")
+        title += "\nlarge squares: peak terminal operations / ops_per_slot"
+    ax.set_title(title)
     fig.tight_layout()
     return save(fig, path)
+
+
+def peak_utilization(
+    terminals: pd.DataFrame | None, summary: pd.DataFrame
+) -> tuple[dict[str, float] | None, str]:
+    """Peak terminal utilization per finite region in the printed mode, under ``dynamic``
+    (else the first policy), and that policy; (None, '') without a finite capacity."""
+    if terminals is None or not terminals["ops_per_slot"].notna().any():
+        return None, ""
+    rows = terminals[(terminals["mode"] == summary["mode"].iloc[0])
+                     & terminals["ops_per_slot"].notna()]  # fmt: skip
+    policy = "dynamic" if "dynamic" in set(rows["policy"]) else rows["policy"].iloc[0]
+    peak = rows[rows["policy"] == policy].groupby("region")["utilization"].max()
+    return {str(k): float(v) for k, v in peak.items()}, policy
 
 
 def write_run_figures(tables: Tables, outdir: Path, network: Network | None = None) -> list[Path]:
@@ -301,8 +333,11 @@ def write_run_figures(tables: Tables, outdir: Path, network: Network | None = No
     corridors = list(dict.fromkeys(schedule["corridor"]))
     ceiling = tables.metrics.groupby("corridor")[["lanes", "capacity"]].first().prod(axis=1)
     written = []
+    terminals = tables.extra.get("terminals")
     if network is not None:
-        written.append(network_map(network, tables.demand, outdir / "network_map.png"))
+        peak, policy = peak_utilization(terminals, tables.summary)
+        written.append(network_map(network, tables.demand, outdir / "network_map.png", peak,
+                                   policy))  # fmt: skip
     for corridor in corridors:
         suffix = "" if len(corridors) == 1 else f"_{corridor}"
         written.append(
@@ -317,7 +352,6 @@ def write_run_figures(tables: Tables, outdir: Path, network: Network | None = No
             capacity_vs_demand(schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png")
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
-    terminals = tables.extra.get("terminals")
     if terminals is not None and terminals["ops_per_slot"].notna().any():
         shown = terminals[terminals["mode"] == tables.summary["mode"].iloc[0]]
         written.append(terminal_operations(shown, outdir / "terminal_operations.png"))
