@@ -27,6 +27,7 @@ def test_the_report_compares_every_results_number_and_regenerates_the_figures(tm
         r"\| served passengers \| 0.8 \| 10 \| [\d,]+ \| 22,572 \| [\d.]+ \|",
         r"\| Greedy reactive \| [\d,]+ \| [\d,]+ \| [1-9]\d* \|",
         r"\| no-UAM mean trip minutes \| \d+\.\d \| 89\.9 \| [\d.]+ \|",  # minutes keep a decimal
+        r"\| dynamic_uncoupled \| [\d,]+ \| [\d,]+ \| [1-9][\d,]* \|",  # terminal shortfall > 0
     ):  # flush-enforced table
         assert re.search(row, report), row  # fmt: skip
     assert "missing" not in report and "Failed" not in report

@@ -218,4 +218,6 @@ def format_passengers(summary: pd.DataFrame) -> str:
             "no-UAM min": summary["mean_door_to_door_minutes_no_uam"].round(1),
         }
     )
+    if summary["passengers_spilled_terminal"].sum() > 0:  # only a finite terminal turns any away
+        view.insert(4, "spilled at terminal", summary["passengers_spilled_terminal"].astype(int))
     return view.to_string(index=False)

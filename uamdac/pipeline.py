@@ -250,6 +250,8 @@ def format_summary(summary: pd.DataFrame) -> str:
             "solve s": summary["solve_seconds"].round(3),
         }
     )
+    if summary["terminal_shortfall"].sum() > 0:  # only a finite terminal turns any away
+        view.insert(2, "at terminal", summary["terminal_shortfall"].round().astype(int))
     mode = summary["mode"].iloc[0]
     note = {
         "as_scheduled": "schedules scored as written",

@@ -396,6 +396,36 @@ def sensitivity_section(sweep_dir: Path, figures: Path) -> list[str]:
     ]
 
 
+COUPLED_COLUMNS = ("shortfall", "lane_shortfall", "terminal_shortfall", "waste",
+                   "deactivations", "objective")  # fmt: skip
+
+
+def coupled_section(run_dir: Path, figures: Path) -> list[str]:
+    """Beyond the paper (issue 11): bay_area's terminal capacities, the dynamic policy planning
+    with them against dynamic_uncoupled planning without, both scored with them."""
+    metrics = paper_rows(run_dir / "metrics.parquet")
+    totals = metrics.groupby("policy", sort=False)[list(COUPLED_COLUMNS)].sum()
+    rows = [
+        [p, *(f"{totals.loc[p, c]:,.2f}" if c == "objective" else number(float(totals.loc[p, c]), c)
+              for c in COUPLED_COLUMNS)]
+        for p in totals.index
+    ]  # fmt: skip
+    dynamic, uncoupled = (totals.loc[p, "objective"] for p in ("dynamic", "dynamic_uncoupled"))
+    return [
+        "## Coupled network (beyond the paper)",
+        "",
+        "`network=bay_area`: CC, SV and SF have terminal capacities (regions.csv ops_per_slot), "
+        "which couple all five corridors. `dynamic` plans with them, `dynamic_uncoupled` plans "
+        "each corridor alone; both are scored with them (served x by the same rule).",
+        "",
+        *table(["policy", *COUPLED_COLUMNS], rows),
+        "",
+        f"Planning with the terminals lowers objective (1) by {uncoupled - dynamic:,.2f} "
+        f"({100 * (uncoupled - dynamic) / uncoupled:.2f} %).",
+        "",
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m uamdac.report", description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("outputs/paper"))
@@ -420,6 +450,9 @@ def main(argv: list[str] | None = None) -> int:
          ["-m", "sweep=lanes", f"hydra.sweep.dir={out / 'lanes'}"]),
         ("Sensitivity (Fig. 8)", sensitivity_section, out / "sensitivity",
          ["-m", "sweep=sensitivity", f"hydra.sweep.dir={out / 'sensitivity'}"]),
+        ("Coupled network (beyond the paper)", coupled_section, out / "coupled",
+         ["network=bay_area", "policy.names=[dynamic,dynamic_uncoupled]",
+          "evaluate.figures=false", f"hydra.run.dir={out / 'coupled'}"]),
     ]  # fmt: skip
     for title, section, folder, args in steps:
         error = uamdac(*args)
