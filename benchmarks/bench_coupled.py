@@ -1,6 +1,7 @@
-"""Coupled networks (issue 11, item 10b): the decomposition against the joint HiGHS solve, both
-to solver.gap = 0.5 %, on the seeded generated networks of ``benchmarks/network.py`` with
-|E| = 10, 30, 100, 300 corridors between max(5, |E|/5) regions.
+"""Coupled networks (issue 11, item 10): the decomposition against the joint HiGHS solve, both
+to solver.gap = 0.5 %, (a) on the bay_area default day and (b) on the seeded generated
+networks of ``benchmarks/network.py`` with |E| = 10, 30, 100, 300 corridors between
+max(5, |E|/5) regions.
 
 Each case is solved once (a joint solve of 100 corridors takes minutes; the ratios are of
 numbers measured side by side in this process). The decomposition stops at the gap, after
@@ -14,11 +15,15 @@ from __future__ import annotations
 import time
 
 from benchmarks import Row
-from benchmarks.network import generate
+from benchmarks.bench_network import composed
+from benchmarks.network import Network, generate
+from uamdac.corridors import setup
 from uamdac.coupling import components
 from uamdac.decompose import decompose
+from uamdac.demand import load_demand
 from uamdac.dp import DpBackend
 from uamdac.model import solve_joint
+from uamdac.pipeline import terminal_capacity
 from uamdac.results import Weights
 
 GAP = 0.005
@@ -29,41 +34,53 @@ SIZES = (10, 30, 100, 300)
 JOINT_SIZES = (10, 30, 100)
 
 
-def run(repeats: int) -> list[Row]:
-    rows = []
+def bay_area() -> Network:
+    """The bay_area default day as a benchmark network (its corridors, capacities and F)."""
+    config = composed("network=bay_area")
+    horizon, corridors = setup(config)
+    demand = load_demand(config, horizon, corridors)
+    return Network(corridors=corridors, capacity=terminal_capacity(config), F=demand.F)
+
+
+def compare(section: str, net: Network, joint: bool = True) -> list[Row]:
+    """The decomposition and (with ``joint``) the joint solve of every coupled component."""
     weights = Weights()
+    coupled, alone = components(net.corridors, net.capacity)
+    note = f"{len(coupled)} component(s), {len(alone)} uncoupled"
+    started = time.perf_counter()
+    dec = [
+        decompose(
+            c, net.F, weights, net.capacity, DpBackend(), GAP, MAX_ITERATIONS, DECOMPOSE_SECONDS
+        )[1]
+        for c in coupled
+    ]
+    dec_seconds = time.perf_counter() - started
+    rows = [
+        Row(section, "decompose wall", dec_seconds, "s", note),
+        Row(section, "decompose gap", max(r.gap for r in dec), "",
+            f"target {GAP}; {sum(r.iterations for r in dec)} iterations"),
+    ]  # fmt: skip
+    if not joint:
+        return [*rows, Row(section, "joint HiGHS", "skipped", "", "hopeless (see docstring)")]
+    started = time.perf_counter()
+    solved = [solve_joint(c, net.F, weights, net.capacity, GAP, JOINT_SECONDS)[1] for c in coupled]
+    joint_seconds = time.perf_counter() - started
+    ratio = sum(r.objective for r in dec) / sum(r.objective for r in solved)
+    return [
+        *rows,
+        Row(section, "joint HiGHS wall", joint_seconds, "s",
+            f"status {','.join(sorted({r.status for r in solved}))}"),
+        Row(section, "joint HiGHS gap", max(r.gap for r in solved), "", ""),
+        Row(section, "ratio joint/decompose wall", joint_seconds / dec_seconds, "x",
+            "target >= 5 at |E|=100 at equal gap (see the gaps)"),
+        Row(section, "ratio decompose/joint objective", ratio, "x", "1 = the same cost"),
+    ]  # fmt: skip
+
+
+def run(repeats: int) -> list[Row]:
+    rows = compare("coupled bay_area default day", bay_area())
     for size in SIZES:
-        net = generate(size, max(5, size // 5), seed=0)
-        coupled, alone = components(net.corridors, net.capacity)
-        section = f"network |E|={size}, R={max(5, size // 5)}"
-        note = f"{len(coupled)} component(s), {len(alone)} uncoupled"
-        started = time.perf_counter()
-        dec = [
-            decompose(
-                c, net.F, weights, net.capacity, DpBackend(), GAP, MAX_ITERATIONS, DECOMPOSE_SECONDS
-            )[1]
-            for c in coupled
-        ]
-        dec_seconds = time.perf_counter() - started
-        dec_objective = sum(r.objective for r in dec)
-        dec_gap = max(r.gap for r in dec)
-        rows.append(Row(section, "decompose wall", dec_seconds, "s", note))
-        rows.append(Row(section, "decompose gap", dec_gap, "", f"target {GAP}; "
-                        f"{sum(r.iterations for r in dec)} iterations"))  # fmt: skip
-        if size not in JOINT_SIZES:
-            rows.append(Row(section, "joint HiGHS", "skipped", "", "hopeless (see docstring)"))
-            continue
-        started = time.perf_counter()
-        joint = [
-            solve_joint(c, net.F, weights, net.capacity, GAP, JOINT_SECONDS)[1] for c in coupled
-        ]
-        joint_seconds = time.perf_counter() - started
-        joint_objective = sum(r.objective for r in joint)
-        rows.append(Row(section, "joint HiGHS wall", joint_seconds, "s",
-                        f"status {','.join(sorted({r.status for r in joint}))}"))  # fmt: skip
-        rows.append(Row(section, "joint HiGHS gap", max(r.gap for r in joint), "", ""))
-        rows.append(Row(section, "ratio joint/decompose wall", joint_seconds / dec_seconds, "x",
-                        "target >= 5 at |E|=100 (at equal gap)"))  # fmt: skip
-        rows.append(Row(section, "ratio decompose/joint objective", dec_objective / joint_objective,
-                        "x", "1 = the same schedule cost"))  # fmt: skip
+        regions = max(5, size // 5)
+        section = f"coupled generated |E|={size}, R={regions}"
+        rows += compare(section, generate(size, regions, seed=0), joint=size in JOINT_SIZES)
     return rows
