@@ -288,3 +288,26 @@ def test_decompose_is_a_solver_option(typed):
     config = typed(["solver=decompose"])
     assert type(config.solver).name == "decompose" and config.solver.gap == 0.005
     assert dataclasses.is_dataclass(config.solver)
+
+
+def test_transit_slots_at_or_past_the_horizon_name_the_table_row(typed, tmp_path):
+    import shutil
+
+    from uamdac.network import BUNDLED
+
+    folder = tmp_path / "net"
+    shutil.copytree(BUNDLED / "bay_area", folder)
+    table = folder / "corridors.csv"
+    table.write_text(table.read_text().replace("CC-SF,CC,SF,,,,\n", "CC-SF,CC,SF,,,,120\n"))
+    with pytest.raises(ConfigError, match=r"corridors.csv row 2: transit_slots is 120 slots, "
+                       r"must be below the horizon's 120 slots"):  # fmt: skip
+        typed([f"network.path={folder}"])
+
+
+def test_terminal_scale_scales_the_finite_capacities(typed):
+    from uamdac.pipeline import terminal_capacity
+
+    assert terminal_capacity(typed(["network=bay_area"])) == {"CC": 90, "SV": 110, "SF": 70}
+    half = terminal_capacity(typed(["network=bay_area", "network.terminal_scale=0.25"]))
+    assert half == {"CC": 23, "SV": 28, "SF": 18}  # 22.5 -> 23, 27.5 -> 28, 17.5 -> 18
+    assert terminal_capacity(typed([])) == {}  # cc_sv: unlimited, today's run
