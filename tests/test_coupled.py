@@ -261,7 +261,8 @@ def test_dynamic_plans_with_the_terminal_and_beats_planning_without(typed):
     rows = cap.metrics[
         (cap.metrics["policy"] == "dynamic") & (cap.metrics["mode"] == "as_scheduled")
     ]
-    assert rows["component"].iloc[0] == "SV" and rows["solver"].iloc[0] == "highs"
+    assert rows["component"].iloc[0] == "SV" and rows["solver"].iloc[0] in ("decompose", "highs")
+    assert rows["gap"].iloc[0] <= 0.005
     # the solver's objective is the evaluator's (served x by the same rule)
     assert rows["solver_objective"].iloc[0] == pytest.approx(rows["objective"].iloc[0], rel=1e-6)
     # without a finite capacity both dynamic policies are today's
@@ -311,3 +312,14 @@ def test_terminal_scale_scales_the_finite_capacities(typed):
     half = terminal_capacity(typed(["network=bay_area", "network.terminal_scale=0.25"]))
     assert half == {"CC": 23, "SV": 28, "SF": 18}  # 22.5 -> 23, 27.5 -> 28, 17.5 -> 18
     assert terminal_capacity(typed([])) == {}  # cc_sv: unlimited, today's run
+
+
+def test_auto_keeps_the_decomposition_when_it_certifies_the_gap_else_solves_jointly():
+    corridors = (line("e1", "A", "B", capacity=2), line("e2", "A", "C", capacity=3))
+    F = {"e1": np.array([[2], [0]]), "e2": np.array([[3], [0]])}
+    certified = CoupledSolver("auto", 0.005, 200, 30, DP).solve(corridors, F, W, {"A": 3})[1]
+    assert certified.solver == "decompose" and certified.gap <= 0.005
+    # one iteration cannot certify (its bound is the uncoupled optimum, 0): HiGHS takes over
+    y, joint = CoupledSolver("auto", 0.005, 1, 30, DP).solve(corridors, F, W, {"A": 3})
+    assert joint.solver == "highs" and joint.objective == pytest.approx(2.0, abs=1e-9)
+    np.testing.assert_array_equal(y["e2"], [[1], [0]])

@@ -7,20 +7,21 @@ is one paper problem per corridor with a price on each served aircraft, which th
 solves (:func:`uamdac.dp.slot_costs`); the sum of their optima minus sum lambda C is a lower
 bound on the coupled optimum for any lambda >= 0.
 
-Every iterate gives two feasible schedules of the coupled MILP: its lanes scored by the
-evaluator's served-flight rule (:func:`uamdac.coupling.max_served`, its linear optimum rounded
-down: a feasible score that bounds the exact one), and a sequential re-plan
-(:func:`sequential`, every ``REPLAN_EVERY`` iterates: corridor by corridor in a seeded order,
-each planned by the DP on the flights that still fit the terminal room the earlier ones left).
-The relaxed subproblem serves all or nothing at a price (a tie at the optimal price picks one
-side for every corridor alike), so its lanes alone can miss an optimum that gives a terminal's
-slots to some corridors only; the re-plan finds those. The best schedule, polished by
-coordinate descent over the corridors (:func:`polish`), is the answer, scored exactly at the
-end. The first iterate (lambda = 0) is each corridor's own optimum, so the answer is never
-worse than planning without the terminals.
+Every iterate's lanes are scored by the evaluator's served-flight rule
+(:func:`uamdac.coupling.max_served`, its linear optimum rounded down: a feasible score that
+bounds the exact one), and every ``REPLAN_EVERY``-th iterate also gets a sequential re-plan
+(:func:`sequential`: corridor by corridor in a seeded order, each planned by the DP on the
+flights that still fit the terminal room the earlier ones left). The relaxed subproblem serves
+all or nothing at a price (a tie at the optimal price picks one side for every corridor
+alike), so its lanes alone can miss an optimum that gives a terminal's slots to some corridors
+only; the re-plan finds those. The best schedule, polished by coordinate descent over the
+corridors (:func:`polish`), is the answer, scored exactly at the end. The first iterate
+(lambda = 0) is each corridor's own optimum, so the answer is never worse than planning
+without the terminals.
 
 Multipliers move by projected subgradient steps with Polyak's step length
-theta (Z_best - L(lambda)) / |g|^2 on the subgradient g = row load of the relaxed x minus C;
+theta (Z_best - L(lambda)) / |d|^2 along d = g + ``DEFLECTION`` d_previous, g the subgradient
+(row load of the relaxed x minus C);
 theta starts at 1 and is halved after ``PATIENCE`` iterations without a better bound. The loop
 stops at the relative gap ``gap``, after ``max_iterations`` iterates, or at the time limit;
 a gap left is data (status ``feasible``), not an error.
@@ -28,7 +29,6 @@ a gap left is data (status ``feasible``), not an error.
 
 from __future__ import annotations
 
-import logging
 import math
 import time
 
@@ -39,8 +39,6 @@ from uamdac.coupling import RegionRows, max_served, region_rows
 from uamdac.dp import DpBackend, priced_served
 from uamdac.evaluate import lane_events
 from uamdac.results import SolveResult, Weights, relative_gap
-
-log = logging.getLogger(__name__)
 
 PATIENCE = 5
 """Iterations without a better lower bound before the step factor theta is halved."""
@@ -259,14 +257,6 @@ def decompose(
     bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
     result_gap = relative_gap(best, bound)
     status = "optimal" if result_gap <= gap else "feasible"
-    if status != "optimal":
-        log.warning(
-            "component %s: decomposition stopped after %d iterations with gap %.3g (target %g)",
-            component,
-            iterations,
-            result_gap,
-            gap,
-        )
     result = SolveResult(
         solver="decompose",
         status=status,

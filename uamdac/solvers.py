@@ -11,6 +11,7 @@ start several HiGHS threads).
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -24,6 +25,10 @@ from uamdac.model import HighsBackend, solve_joint
 from uamdac.results import Backend, CorridorSolution, SolveResult, Weights
 
 log = logging.getLogger(__name__)
+
+AUTO_DECOMPOSE_SECONDS = 2.0
+"""``solver=auto`` on a coupled component: the decomposition's budget before the joint HiGHS
+solve takes over (a component the decomposition certifies is done in well under it)."""
 
 COUPLED_METHODS = {"highs": "highs", "decompose": "decompose", "dp": "decompose", "auto": "auto"}
 """How each ``solver`` option solves a coupled component (``dp`` has no joint model: its exact
@@ -113,18 +118,6 @@ class CoupledSolver:
     dp: DpBackend
     threads: int = 1
 
-    def pick(self, component: tuple[Corridor, ...]) -> tuple[str, str]:
-        """(method, why) for one component."""
-        if self.method != "auto":
-            return self.method, f"solver={self.method}"
-        # measured (make bench, section network): on generated networks of 10-100 corridors
-        # the joint solve reaches solver.gap=0.005 while the decomposition's Lagrangian bound
-        # stays 0.5-2 % below its best schedule, so the joint solve reaches the gap first
-        return "highs", (
-            "the joint HiGHS solve reaches solver.gap first on coupled components "
-            "(the decomposition's Lagrangian bound stalls above it)"
-        )
-
     def solve(
         self,
         component: tuple[Corridor, ...],
@@ -132,15 +125,45 @@ class CoupledSolver:
         weights: Weights,
         capacity: dict[str, int],
     ) -> tuple[dict[str, np.ndarray], SolveResult]:
-        """The lanes of every corridor of the component and the component's solve record."""
+        """The lanes of every corridor of the component and the component's solve record
+        (its ``solver`` says which method produced them)."""
         name = component_name(component, capacity)
-        method, why = self.pick(component)
-        log.info("component %s (%d corridors): %s, because %s", name, len(component), method, why)
+        size = f"component {name} ({len(component)} corridors)"
+        started = time.perf_counter()
+        method = self.method
+        if method == "auto":
+            if not all(self.dp.accepts(c) for c in component):
+                log.info("%s: highs, because a corridor is above solver.max_transitions", size)
+                method = "highs"
+            else:
+                # whichever reaches solver.gap first: the decomposition is tried for a short
+                # budget (make bench, bench_coupled: on bay_area it certifies 0.5 % in ~0.3 s
+                # against ~2 s for the joint solve; on generated networks of 10-100 corridors
+                # its bound stalls 1-6 % below and the joint solve gets there first)
+                budget = min(AUTO_DECOMPOSE_SECONDS, self.time_limit_seconds)
+                y, result = decompose(component, F, weights, capacity, self.dp, self.gap,
+                                      self.max_iterations, budget, name)  # fmt: skip
+                if result.gap <= self.gap:
+                    log.info("%s: decompose, because it reached gap %.2g <= solver.gap in %d "
+                             "iterations", size, result.gap, result.iterations)  # fmt: skip
+                    return y, result
+                log.info("%s: highs, because the decomposition stopped at gap %.2g > "
+                         "solver.gap=%g within %g s", size, result.gap, self.gap,
+                         budget)  # fmt: skip
+                method = "highs"
+        else:
+            log.info("%s: %s, because solver=%s", size, method, self.method)
+        remaining = max(self.time_limit_seconds - (time.perf_counter() - started), 1.0)
         if method == "highs":
-            return solve_joint(component, F, weights, capacity, self.gap,
-                               self.time_limit_seconds, self.threads, name)  # fmt: skip
-        return decompose(component, F, weights, capacity, self.dp, self.gap,
-                         self.max_iterations, self.time_limit_seconds, name)  # fmt: skip
+            return solve_joint(component, F, weights, capacity, self.gap, remaining,
+                               self.threads, name)  # fmt: skip
+        y, result = decompose(component, F, weights, capacity, self.dp, self.gap,
+                              self.max_iterations, remaining, name)  # fmt: skip
+        if result.status != "optimal":
+            log.warning("%s: the decomposition stopped after %d iterations with gap %.3g "
+                        "(solver.gap=%g); keeping its best schedule", size, result.iterations,
+                        result.gap, self.gap)  # fmt: skip
+        return y, result
 
 
 def solve_network(

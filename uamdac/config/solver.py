@@ -114,8 +114,9 @@ class DpConfig(ParallelSolveConfig):
 @dataclass
 class AutoConfig(HighsConfig, DpConfig):
     """``solver=auto`` (the default): the DP for each corridor within ``max_transitions``,
-    HiGHS (with the ``highs`` settings) for the others; on a coupled component the method
-    that reaches ``gap`` first on components of its size (the run's log says which)."""
+    HiGHS (with the ``highs`` settings) for the others; on a coupled component the
+    decomposition for up to 2 s, then the joint HiGHS solve if it has not reached ``gap`` (the
+    run's log and the metrics' ``solver`` column say which)."""
 
     name: ClassVar[str] = "auto"
 
