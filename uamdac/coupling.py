@@ -19,6 +19,8 @@ not counted (none is known) and flights arriving after its end use no slot of it
 
 from __future__ import annotations
 
+import os
+import sys
 from dataclasses import dataclass
 
 import highspy
@@ -195,11 +197,26 @@ def max_served(rows: RegionRows, upper: np.ndarray, exact: bool = True) -> np.nd
     return x
 
 
+def silent_highs() -> highspy.Highs:
+    """A HiGHS with its output off; the banner it prints on its first construction in a process
+    goes to /dev/null (Pyomo's interface captures it the same way), not into the run's log."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            h = highspy.Highs()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+    h.setOptionValue("output_flag", False)
+    return h
+
+
 def run_program(lp: highspy.HighsLp) -> np.ndarray:
     """Solve a served-flight program (a fresh HiGHS: re-running one whose integrality changed
     after a solve was seen to return a wrong solution) and return its column values."""
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
+    h = silent_highs()
     h.setOptionValue("threads", 1)
     h.setOptionValue("mip_rel_gap", 0.0)
     h.passModel(lp)

@@ -230,7 +230,9 @@ def decompose(
         order = np.arange(len(corridors))
         if iterations > 1:
             order = np.random.default_rng(iterations).permutation(len(corridors))
-        candidates = [(y, served_by(rows, y, F, exact=False))]
+        # the first iterate (each corridor's own optimum) is scored exactly, so the answer is
+        # never worse than planning without the terminals, as the evaluator scores that plan
+        candidates = [(y, served_by(rows, y, F, exact=iterations == 1))]
         if iterations % REPLAN_EVERY == 1 or REPLAN_EVERY == 1:
             candidates.append(sequential(rows, pair, order, F, weights, dp))
         for candidate, served in candidates:
