@@ -526,7 +526,9 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     grid = grid.sort_index(ascending=False)
     fig, ax = plt.subplots(figsize=(1.0 + 0.9 * grid.shape[1], 1.2 + 0.45 * grid.shape[0]))
     bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
-    sns.heatmap(grid, annot=True, fmt=".0f" if _whole(grid) or metric in PERCENT else ".3g",
+    # three significant digits, but never in e-notation for values in the hundreds or more
+    whole = _whole(grid) or metric in PERCENT or float(np.nanmax(np.abs(grid.to_numpy()))) >= 100
+    sns.heatmap(grid, annot=True, fmt=".0f" if whole else ".3g",
                 cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
                 cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
     ax.set_xticklabels([_tick(v) for v in grid.columns])
