@@ -223,7 +223,8 @@ def test_bay_area_is_a_real_network_with_a_hub():
 def test_transit_slots_default_to_the_flight_between_the_centroids():
     config = typed_config(compose_cfg([]))
     (corridor,) = build_corridors(config)
-    network = load_network(config.network)
+    network = load_network(config)  # a run's config or its network group
+    assert network is load_network(config.network)
     (lat_a, lon_a), (lat_b, lon_b) = network.centroid("CC"), network.centroid("SV")
     minutes = 60 * float(haversine_km(lat_a, lon_a, lat_b, lon_b)) / config.dispatch.cruise_kmh
     assert corridor.transit_slots == max(1, math.ceil(minutes / 10)) == 2
@@ -433,6 +434,9 @@ def edit(table: str, line: int, text: str | None) -> dict[str, list[str]]:
          r"vertiports.csv row 3: lon must be in \[-180, 180\], got '-198.5'$"),
         ("vertiports.csv", 3, "Downtown San Antonio,SAT,north,-98.4936,1.2,",
          r"vertiports.csv row 3: lat must be a number, got 'north'$"),
+        ("vertiports.csv", 3, ",SAT,29.4241,-98.4936,1.2,",
+         r"vertiports.csv row 3: vertiport must be a name, not empty, without control "
+         r"characters, got ''$"),
         ("vertiports.csv", 3, "Round Rock,SAT,29.4241,-98.4936,1.2,",
          r"vertiports.csv row 3: vertiport repeats row 2, got 'Round Rock'$"),
         ("vertiports.csv", 3, "Downtown San Antonio,SAT,29.4241,-98.4936,1.2,48113",

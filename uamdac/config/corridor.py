@@ -7,7 +7,7 @@ from typing import Any
 
 from omegaconf import MISSING
 
-from uamdac.config.checks import require
+from uamdac.config.checks import MAX_AIRCRAFT_PER_SLOT, require, require_name
 
 
 @dataclass
@@ -49,6 +49,8 @@ class CorridorConfig:
         network's corridors are checked with their own values in ``build_corridors``)."""
         names = [spec.name for spec in self.corridors]
         require(len(set(names)) == len(names), f"{key}.corridors", f"duplicate names {names}")
+        for n, spec in enumerate(self.corridors):
+            require_name(spec.name, f"{key}.corridors[{n}].name")
         shared = {name: (getattr(self, name), f"{key}.{name}") for name in LANE_KEYS}
         check_lanes(shared, slots)
 
@@ -64,6 +66,12 @@ def check_lanes(values: dict[str, tuple[Any, str]], slots: int) -> None:
     require(lanes >= 1, lanes_key, f"must be an integer >= 1, got {lanes}")
     capacity, capacity_key = values["capacity"]
     require(capacity >= 1, capacity_key, f"must be an integer >= 1 (K > 0), got {capacity}")
+    require(
+        lanes * capacity <= MAX_AIRCRAFT_PER_SLOT,
+        lanes_key,
+        f"L={lanes} lanes of K={capacity} carry more than {MAX_AIRCRAFT_PER_SLOT} "
+        "aircraft per slot (the model's bound)",
+    )
     tau, tau_key = values["tau"]
     require(0 <= tau < slots, tau_key, f"must be in [0, {slots - 1}] (T={slots}), got {tau}")
     y0, y0_key = values["y0"]

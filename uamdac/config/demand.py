@@ -2,12 +2,20 @@
 
 from __future__ import annotations
 
+import datetime
+import re
 from dataclasses import dataclass, field
 from typing import ClassVar
 
 from omegaconf import MISSING
 
-from uamdac.config.checks import parse_clock, require
+from uamdac.config.checks import (
+    MAX_AIRCRAFT_PER_SLOT,
+    is_time_zone,
+    parse_clock,
+    require,
+    require_seed,
+)
 
 
 @dataclass
@@ -64,9 +72,17 @@ class ProfileDemandConfig:
     )
 
     def validate(self, key: str = "demand") -> None:
+        require_seed(self.seed, f"{key}.seed")
         for side in ("forward", "reverse"):
             profile: DirectionProfileConfig = getattr(self, side)
             require(profile.base >= 0, f"{key}.{side}.base", f"must be >= 0, got {profile.base}")
+            level = profile.base + sum(max(peak.height, 0) for peak in profile.peaks)
+            require(
+                level <= MAX_AIRCRAFT_PER_SLOT,
+                f"{key}.{side}",
+                f"base plus peak heights {level:g} exceed {MAX_AIRCRAFT_PER_SLOT} aircraft per "
+                "slot (the model's bound)",
+            )
             for n, peak in enumerate(profile.peaks):
                 where = f"{key}.{side}.peaks[{n}]"
                 parse_clock(peak.time, f"{where}.time")
@@ -166,6 +182,7 @@ class SyntheticDemandConfig(TripDemandConfig):
     def validate(self, key: str = "demand") -> None:
         super().validate(key)
         require(self.scale > 0, f"{key}.scale", f"must be > 0, got {self.scale}")
+        require_seed(self.seed, f"{key}.seed")
         require(
             self.detour_factor >= 1,
             f"{key}.detour_factor",
@@ -191,7 +208,26 @@ class ReplicaDemandConfig(TripDemandConfig):
     source: ClassVar[str] = "replica"
     path: str = MISSING
     """The trip file (.csv or .parquet), relative to the directory the command runs in."""
+    date: str | None = None
+    """The study day (YYYY-MM-DD); null: the most common start date in the file. Trips on
+    other dates are counted in a warning and lie outside the horizon."""
+    timezone: str | None = None
+    """The IANA time zone start times are read in (timezone-aware values are converted to
+    it); null: the network's zone (America/Los_Angeles for the bundled Bay Area)."""
 
     def validate(self, key: str = "demand") -> None:
         super().validate(key)
         require(bool(self.path.strip()), f"{key}.path", "must name a .csv or .parquet file")
+        if self.date is not None:
+            try:
+                valid = re.fullmatch(r"\d{4}-\d{2}-\d{2}", str(self.date)) is not None
+                valid = valid and bool(datetime.date.fromisoformat(str(self.date)))
+            except ValueError:
+                valid = False
+            require(valid, f"{key}.date", f"expected a date YYYY-MM-DD, got {self.date!r}")
+        if self.timezone is not None:
+            require(
+                is_time_zone(self.timezone),
+                f"{key}.timezone",
+                f"unknown time zone {self.timezone!r} (an IANA name such as America/Los_Angeles)",
+            )
