@@ -323,3 +323,24 @@ def test_auto_keeps_the_decomposition_when_it_certifies_the_gap_else_solves_join
     y, joint = CoupledSolver("auto", 0.005, 1, 30, DP).solve(corridors, F, W, {"A": 3})
     assert joint.solver == "highs" and joint.objective == pytest.approx(2.0, abs=1e-9)
     np.testing.assert_array_equal(y["e2"], [[1], [0]])
+
+
+def test_terminal_operations_never_exceed_capacity_and_are_drawn(typed, tmp_path):
+    from uamdac import plots
+    from uamdac.pipeline import run
+
+    config = typed(["demand=profile", "policy.names=[dynamic_uncoupled,greedy,fixed_split]"])
+    tables = run(config, capacity={"SV": 25})
+    terminals = tables.extra["terminals"]
+    sv = terminals[terminals["region"] == "SV"]
+    assert (sv["operations"] <= 25).all() and (sv["ops_per_slot"] == 25).all()
+    assert terminals.loc[terminals["region"] == "CC", "ops_per_slot"].isna().all()
+    # departures are the served aircraft leaving the region in the slot
+    shown = tables.schedule[(tables.schedule["mode"] == "as_scheduled")
+                            & (tables.schedule["policy"] == "greedy")]  # fmt: skip
+    leaving = shown[shown["direction"].str.startswith("SV->")].set_index("slot")["served"]
+    mine = sv[(sv["mode"] == "as_scheduled") & (sv["policy"] == "greedy")].set_index("slot")
+    np.testing.assert_array_equal(mine["departures"], leaving.reindex(mine.index))
+    written = plots.write_run_figures(tables, tmp_path)
+    assert (tmp_path / "terminal_operations.png") in written
+    assert (tmp_path / "terminal_operations.png").stat().st_size > 10_000
