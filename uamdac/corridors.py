@@ -64,7 +64,8 @@ class Corridor:
     capacity: int
     tau: int
     transit_slots: int = 1
-    """δ_e: slots from a flight's entry at one end of the corridor to its arrival at the other.
+    """δ_e: slots from a flight's entry at one end of the corridor to its arrival at the other
+    (where it counts against the destination region's terminal capacity).
     From corridors.csv, else ceil(great-circle km between the two regions' vertiport centroids
     / ``dispatch.cruise_kmh`` in slots), at least 1 (:func:`build_corridors`)."""
     y0: tuple[int, int] = (0, 0)
@@ -123,10 +124,17 @@ def build_corridors(config: Config) -> tuple[Corridor, ...]:
                 values[key] = (getattr(shared, key), f"corridor.{key}")
         check_lanes(values, config.slots)
         transit = link.transit_slots
+        where = f"{table} row {row}: transit_slots"
         if transit is None:
             transit = transit_slots(
                 network, link.a, link.b, config.dispatch.cruise_kmh, slot_minutes
             )
+            where = (
+                f"{table} row {row} (corridor {link.corridor}): the transit at dispatch.cruise_kmh"
+            )
+        if transit >= config.slots:  # a flight would never arrive inside the horizon
+            raise ConfigError(f"{where} is {transit} slots, must be below the horizon's "
+                              f"{config.slots} slots")  # fmt: skip
         out.append(
             Corridor(
                 name=link.corridor,
