@@ -13,7 +13,7 @@ from conftest import compose_cfg
 from uamdac.app import typed_config
 from uamdac.corridors import setup
 from uamdac.demand import load_demand
-from uamdac.passengers import rejected_flights
+from uamdac.passengers import AT_CORRIDOR, AT_TERMINAL, rejected_flights
 from uamdac.pipeline import run
 
 PAPER = {"captured": 14241, "spilled": 5113, "aircraft": 2280, "am_peak": 39, "pm_peak": 50,
@@ -71,7 +71,10 @@ def test_most_of_the_default_day_gains_from_uam_so_every_swept_pc_is_captured_in
 def test_passenger_accounting_balances(tables):
     s = tables.metrics.set_index(["mode", "policy"])
     assert (
-        s["passengers_served"] + s["passengers_spilled_dispatch"] + s["passengers_spilled_corridor"]
+        s["passengers_served"]
+        + s["passengers_spilled_dispatch"]
+        + s["passengers_spilled_corridor"]
+        + s["passengers_spilled_terminal"]
         == s["passengers_captured"]
     ).all()
     pax = tables.extra["passengers"]
@@ -134,11 +137,12 @@ def test_rejection_is_first_come_first_served_within_a_slot():
             "direction": ["X->Y", "Y->X", "X->Y", "Y->X"],
             "slot": [5, 5, 5, 5],
             "shortfall": [1, 0, 2, 1],
+            "lane_shortfall": [1, 0, 1, 0],  # q: one X->Y and the Y->X flight at the terminal
         }
     )
     out = rejected_flights(flights, schedule).set_index(["policy", "flight_id"])["rejected"]
-    assert list(out.loc["p"].sort_index()) == [False, False, True, False]  # last in: id 2
-    assert list(out.loc["q"].sort_index()) == [False, True, True, True]
+    assert list(out.loc["p"].sort_index()) == [0, 0, AT_CORRIDOR, 0]  # last in: id 2
+    assert list(out.loc["q"].sort_index()) == [0, AT_TERMINAL, AT_CORRIDOR, AT_TERMINAL]
 
 
 def test_spilled_passengers_can_be_charged_their_vertiport_wait():

@@ -4,6 +4,7 @@ check pinned to its tolerance, and the regenerated figures."""
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 
@@ -52,6 +53,8 @@ def test_the_report_states_provenance_both_readings_and_the_misses(paper):
     assert "no ratio or check" in text  # the paper's solve time is not compared
     for folder in ("comparison", "comparison_full_only", "lanes", "sensitivity"):
         assert (paper / folder / "provenance.json").is_file(), folder
+    assert "## Coupled network (beyond the paper)" in text
+    assert re.search(r"\| dynamic_uncoupled \| [\d,]+ \| [\d,]+ \| [1-9][\d,]* \|", text)
     for figure in ("fig3_demand", "fig4_dynamic_capacity", "fig5_person_hours", "fig6_schedules",
                    "fig7_comparison", "fig8_sensitivity", "lanes_aircraft"):  # fmt: skip
         assert f"figures/{figure}.png" in text

@@ -33,6 +33,7 @@ if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
 
 TITLES = {
     "dynamic": "Dynamic (MILP)",
+    "dynamic_uncoupled": "Dynamic, terminals ignored",
     "fixed_split": "Fixed 50/50",
     "fixed_asymmetric": "Fixed asymmetric",
     "greedy": "Greedy reactive",
@@ -248,17 +249,62 @@ def travel_time_vs_lanes(
     return save(fig, path)
 
 
+def terminal_operations(terminals: pd.DataFrame, path: Path) -> Path:
+    """Terminal operations (departures + arrivals served) per slot against each region's
+    ops_per_slot (dashed), one panel per policy; regions without a finite capacity are left
+    out (nothing limits them)."""
+    rows = terminals[terminals["ops_per_slot"].notna()]
+    policies = list(dict.fromkeys(rows["policy"]))
+    regions = list(dict.fromkeys(rows["region"]))
+    palette = dict(zip(regions, sns.color_palette("deep", len(regions)), strict=True))
+    ncols = 2 if len(policies) > 1 else 1
+    nrows = int(np.ceil(len(policies) / ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,
+                             sharex=True, sharey=True)  # fmt: skip
+    top = 1.1 * float(np.nanmax(rows[["operations", "ops_per_slot"]].to_numpy()))
+    for ax, policy in zip(axes.flat, policies, strict=False):
+        ax.set_ylim(0, top)
+        for region in regions:
+            part = rows[(rows["policy"] == policy) & (rows["region"] == region)]
+            edges = slot_edges(part)
+            ax.stairs(part["operations"], edges, color=palette[region], lw=1.5,
+                      label=f"operations {region}")  # fmt: skip
+            ax.stairs(part["ops_per_slot"], edges, color=palette[region], lw=1.0, ls="--",
+                      label=f"capacity {region}")  # fmt: skip
+        ax.set_title(TITLES.get(policy, policy))
+        ax.set_ylabel("operations / slot")
+        _hour_axis(ax)
+        ax.grid(alpha=0.3)
+    for ax in list(axes.flat)[len(policies) :]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
+               bbox_to_anchor=(0.5, -0.06))  # fmt: skip
+    modes = ", ".join(dict.fromkeys(rows["mode"]))
+    fig.suptitle(f"Terminal operations against capacity per region ({modes})")
+    fig.tight_layout()
+    return save(fig, path)
+
+
 LABEL_AT = (0.5, 0.35, 0.65, 0.25, 0.75)
 """Where along a corridor (from its a end) the map may write its label, in order of
 preference: the first spot at least ``LABEL_GAP`` degrees from every label already written."""
 LABEL_GAP = 0.15
 
 
-def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
+def network_map(
+    network: Network,
+    demand: pd.DataFrame,
+    path: Path,
+    utilization: dict[str, float] | None = None,
+    policy: str = "",
+) -> Path:
     """The network on lon/lat axes: vertiports as points (one colour per region), each
     corridor a line between its regions' vertiport centroids whose width is the day's demand
     (aircraft, both directions), labelled with its name and that count. No map tiles: the
-    points are the geography."""
+    points are the geography. With ``utilization`` (region -> peak terminal operations /
+    ops_per_slot under ``policy``) each finite region's centroid is a larger square coloured
+    by it and labelled with the percentage."""
     fig, ax = plt.subplots(figsize=(8.5, 8.0))
     palette = dict(zip(network.region_ids, sns.color_palette("deep", len(network.regions)),
                        strict=True))  # fmt: skip
@@ -286,6 +332,12 @@ def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
         lat, lon = network.centroid(region.region)
         ax.scatter([lon], [lat], marker="s", s=60, color=palette[region.region], zorder=2,
                    edgecolor="black", linewidth=0.8)  # fmt: skip
+        if utilization and region.region in utilization:
+            peak = utilization[region.region]
+            shown = ax.scatter([lon], [lat], marker="s", s=260, c=[peak], cmap="OrRd", vmin=0,
+                               vmax=1, zorder=5, edgecolor="black", linewidth=1.0)  # fmt: skip
+            ax.annotate(f"peak {peak:.0%}", (lon, lat), xytext=(0, -16), textcoords="offset points",
+                        ha="center", fontsize=8, zorder=6)  # fmt: skip
     ax.set_aspect(1.0 / np.cos(np.radians(float(network.port_lat.mean()))))
     ax.margins(0.08)
     ax.set_xlabel("longitude (°)")
@@ -293,15 +345,33 @@ def network_map(network: Network, demand: pd.DataFrame, path: Path) -> Path:
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8, frameon=True, title="regions (square: corridor end)",
               title_fontsize=8)  # fmt: skip
-    ax.set_title(f"Network {network.name}: corridors drawn as wide as the day's demand")
+    title = f"Network {network.name}: corridors drawn as wide as the day's demand"
+    if utilization:
+        fig.colorbar(shown, ax=ax, shrink=0.5, label=f"peak terminal utilization ({policy})")
+        title += "\nlarge squares: peak terminal operations / ops_per_slot"
+    ax.set_title(title)
     fig.tight_layout()
     return save(fig, path)
 
 
+def peak_utilization(
+    terminals: pd.DataFrame | None, summary: pd.DataFrame
+) -> tuple[dict[str, float] | None, str]:
+    """Peak terminal utilization per finite region in the printed mode, under ``dynamic``
+    (else the first policy), and that policy; (None, '') without a finite capacity."""
+    if terminals is None or not terminals["ops_per_slot"].notna().any():
+        return None, ""
+    rows = terminals[(terminals["mode"] == summary["mode"].iloc[0])
+                     & terminals["ops_per_slot"].notna()]  # fmt: skip
+    policy = "dynamic" if "dynamic" in set(rows["policy"]) else rows["policy"].iloc[0]
+    peak = rows[rows["policy"] == policy].groupby("region")["utilization"].max()
+    return {str(k): float(v) for k, v in peak.items()}, policy
+
+
 def write_run_figures(tables: Tables, outdir: Path, network: Network | None = None) -> list[Path]:
     """The per-run figures in the printed mode (``evaluate.mode``): the network map (with the
-    run's ``network``), airspace demand, capacity against demand per corridor, and the
-    comparison bars."""
+    run's ``network``), airspace demand, capacity against demand per corridor, the comparison
+    bars, and terminal operations against capacity where a terminal capacity is finite."""
     schedule = tables.schedule[tables.schedule["mode"] == tables.summary["mode"].iloc[0]]
     corridors = list(dict.fromkeys(schedule["corridor"]))
     ceiling = (
@@ -310,8 +380,11 @@ def write_run_figures(tables: Tables, outdir: Path, network: Network | None = No
         .prod(axis=1)
     )
     written = []
+    terminals = tables.extra.get("terminals")
     if network is not None:
-        written.append(network_map(network, tables.demand, outdir / "network_map.png"))
+        peak, policy = peak_utilization(terminals, tables.summary)
+        written.append(network_map(network, tables.demand, outdir / "network_map.png", peak,
+                                   policy))  # fmt: skip
     for corridor, name in zip(corridors, safe_names(corridors), strict=True):
         suffix = "" if len(corridors) == 1 else f"_{name}"  # the real name stays in the titles
         written.append(
@@ -326,6 +399,9 @@ def write_run_figures(tables: Tables, outdir: Path, network: Network | None = No
             capacity_vs_demand(schedule, corridor, outdir / f"capacity_vs_demand{suffix}.png")
         )
     written.append(comparison_bars(tables.summary, outdir / "comparison.png"))
+    if terminals is not None and terminals["ops_per_slot"].notna().any():
+        shown = terminals[terminals["mode"] == tables.summary["mode"].iloc[0]]
+        written.append(terminal_operations(shown, outdir / "terminal_operations.png"))
     return written
 
 
@@ -541,7 +617,9 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     width = max(4.5, 1.0 + 0.9 * grid.shape[1])  # room for the title over a small grid
     fig, ax = plt.subplots(figsize=(width, 1.2 + 0.45 * grid.shape[0]))
     bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
-    sns.heatmap(grid, annot=True, fmt=".0f" if _whole(grid) or metric in PERCENT else ".3g",
+    # three significant digits, but never in e-notation for values in the hundreds or more
+    whole = _whole(grid) or metric in PERCENT or float(np.nanmax(np.abs(grid.to_numpy()))) >= 100
+    sns.heatmap(grid, annot=True, fmt=".0f" if whole else ".3g",
                 cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
                 cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
     ax.set_xticklabels([_tick(v) for v in grid.columns])

@@ -764,6 +764,36 @@ def write_calibration(path: Path, rows: list[Row]) -> None:
     path.write_text(json.dumps(records, indent=1) + "\n")
 
 
+COUPLED_COLUMNS = ("shortfall", "lane_shortfall", "terminal_shortfall", "waste",
+                   "deactivations", "objective")  # fmt: skip
+
+
+def coupled_section(run_dir: Path, figures: Path) -> list[str]:
+    """Beyond the paper (issue 11): bay_area's terminal capacities, the dynamic policy planning
+    with them against dynamic_uncoupled planning without, both scored with them."""
+    metrics = paper_rows(run_dir / "metrics.parquet")
+    totals = metrics.groupby("policy", sort=False)[list(COUPLED_COLUMNS)].sum()
+    rows = [
+        [p, *(f"{totals.loc[p, c]:,.2f}" if c == "objective" else number(float(totals.loc[p, c]), c)
+              for c in COUPLED_COLUMNS)]
+        for p in totals.index
+    ]  # fmt: skip
+    dynamic, uncoupled = (totals.loc[p, "objective"] for p in ("dynamic", "dynamic_uncoupled"))
+    return [
+        "## Coupled network (beyond the paper)",
+        "",
+        "`network=bay_area`: CC, SV and SF have terminal capacities (regions.csv ops_per_slot), "
+        "which couple all five corridors. `dynamic` plans with them, `dynamic_uncoupled` plans "
+        "each corridor alone; both are scored with them (served x by the same rule).",
+        "",
+        *table(["policy", *COUPLED_COLUMNS], rows),
+        "",
+        f"Planning with the terminals lowers objective (1) by {uncoupled - dynamic:,.2f} "
+        f"({100 * (uncoupled - dynamic) / uncoupled:.2f} %).",
+        "",
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = OneLineParser(
         prog="python -m uamdac.report",
@@ -792,6 +822,9 @@ def main(argv: list[str] | None = None) -> int:
          ["-m", "sweep=lanes", f"hydra.sweep.dir={out / 'lanes'}"]),
         ("Sensitivity (Fig. 8)", out / "sensitivity",
          ["-m", "sweep=sensitivity", f"hydra.sweep.dir={out / 'sensitivity'}"]),
+        ("Coupled network (beyond the paper)", out / "coupled",
+         ["network=bay_area", "policy.names=[dynamic,dynamic_uncoupled]",
+          "evaluate.figures=false", f"hydra.run.dir={out / 'coupled'}"]),
     ]  # fmt: skip
     errors = {title: error for title, _, args in steps if (error := uamdac(*args))}
 
@@ -805,7 +838,9 @@ def main(argv: list[str] | None = None) -> int:
     sections += [
         ("Lane count (Fig. 5)", lambda: lanes_section(out / "lanes", figures)),
         ("Sensitivity (Fig. 8)", lambda: sensitivity_section(out / "sensitivity", figures)),
-    ]
+        ("Coupled network (beyond the paper)",
+         lambda: (coupled_section(out / "coupled", figures), [])),
+    ]  # fmt: skip
     for title, section in sections:
         if title in errors:
             continue

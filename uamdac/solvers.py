@@ -1,4 +1,5 @@
-"""The ``auto`` backend and parallel per-corridor solving.
+"""The ``auto`` backend, parallel per-corridor solving, and the solve of a network whose
+terminal capacities couple some corridors (:func:`solve_network`).
 
 A backend solves one corridor's MILP (1)-(3),(5): ``name`` and
 ``solve(corridor, F, weights) -> CorridorSolution``, plus ``for_worker()``, a fresh copy with
@@ -9,13 +10,29 @@ start several HiGHS threads).
 
 from __future__ import annotations
 
+import logging
+import time
+from dataclasses import dataclass
+
 import numpy as np
 from joblib import Parallel, delayed
 
 from uamdac.corridors import Corridor
+from uamdac.coupling import component_name, components
+from uamdac.decompose import decompose
 from uamdac.dp import DpBackend
-from uamdac.model import HighsBackend
-from uamdac.results import Backend, CorridorSolution, Weights
+from uamdac.model import HighsBackend, solve_joint
+from uamdac.results import Backend, CorridorSolution, SolveResult, Weights
+
+log = logging.getLogger(__name__)
+
+AUTO_DECOMPOSE_SECONDS = 2.0
+"""``solver=auto`` on a coupled component: the decomposition's budget before the joint HiGHS
+solve takes over (a component the decomposition certifies is done in well under it)."""
+
+COUPLED_METHODS = {"highs": "highs", "decompose": "decompose", "dp": "decompose", "auto": "auto"}
+"""How each ``solver`` option solves a coupled component (``dp`` has no joint model: its exact
+DP is the decomposition's subproblem solver)."""
 
 
 class AutoBackend:
@@ -88,3 +105,86 @@ def solve_corridors(
     )
     by_name = {s.corridor: s for part in done for s in part}
     return {c.name: by_name[c.name] for c in corridors}
+
+
+@dataclass(frozen=True)
+class CoupledSolver:
+    """How coupled components are solved: ``method`` highs (joint), decompose, or auto."""
+
+    method: str
+    gap: float
+    max_iterations: int
+    time_limit_seconds: float
+    dp: DpBackend
+    threads: int = 1
+
+    def solve(
+        self,
+        component: tuple[Corridor, ...],
+        F: dict[str, np.ndarray],
+        weights: Weights,
+        capacity: dict[str, int],
+    ) -> tuple[dict[str, np.ndarray], SolveResult]:
+        """The lanes of every corridor of the component and the component's solve record
+        (its ``solver`` says which method produced them)."""
+        name = component_name(component, capacity)
+        size = f"component {name} ({len(component)} corridors)"
+        started = time.perf_counter()
+        method = self.method
+        if method == "auto":
+            if not all(self.dp.accepts(c) for c in component):
+                log.info("%s: highs, because a corridor is above solver.max_transitions", size)
+                method = "highs"
+            else:
+                # whichever reaches solver.gap first: the decomposition is tried for a short
+                # budget (make bench, bench_coupled: on bay_area it certifies 0.5 % in ~0.3 s
+                # against ~2 s for the joint solve; on generated networks of 10-100 corridors
+                # its bound stalls 1-6 % below and the joint solve gets there first)
+                budget = min(AUTO_DECOMPOSE_SECONDS, self.time_limit_seconds)
+                y, result = decompose(component, F, weights, capacity, self.dp, self.gap,
+                                      self.max_iterations, budget, name)  # fmt: skip
+                if result.gap <= self.gap:
+                    log.info("%s: decompose, because it reached gap %.2g <= solver.gap in %d "
+                             "iterations", size, result.gap, result.iterations)  # fmt: skip
+                    return y, result
+                log.info("%s: highs, because the decomposition stopped at gap %.2g > "
+                         "solver.gap=%g within %g s", size, result.gap, self.gap,
+                         budget)  # fmt: skip
+                method = "highs"
+        else:
+            log.info("%s: %s, because solver=%s", size, method, self.method)
+        remaining = max(self.time_limit_seconds - (time.perf_counter() - started), 1.0)
+        if method == "highs":
+            return solve_joint(component, F, weights, capacity, self.gap, remaining,
+                               self.threads, name)  # fmt: skip
+        y, result = decompose(component, F, weights, capacity, self.dp, self.gap,
+                              self.max_iterations, remaining, name)  # fmt: skip
+        if result.status != "optimal":
+            log.warning("%s: the decomposition stopped after %d iterations with gap %.3g "
+                        "(solver.gap=%g); keeping its best schedule", size, result.iterations,
+                        result.gap, self.gap)  # fmt: skip
+        return y, result
+
+
+def solve_network(
+    backend: Backend,
+    corridors: tuple[Corridor, ...],
+    F: dict[str, np.ndarray],
+    weights: Weights,
+    capacity: dict[str, int],
+    coupled: CoupledSolver | None,
+    workers: int = 1,
+    parallel_min_seconds: float = 0.0,
+) -> dict[str, CorridorSolution]:
+    """Every corridor's schedule: corridors that no finite capacity touches one by one
+    (:func:`solve_corridors`, as without terminals), each coupled component by ``coupled``;
+    every corridor of a component carries the component's solve record."""
+    groups, alone = components(corridors, capacity) if capacity else ([], corridors)
+    if groups and coupled is None:
+        raise ValueError("coupled corridors need a CoupledSolver")
+    solutions = solve_corridors(backend, alone, F, weights, workers, parallel_min_seconds)
+    for component in groups:
+        y, result = coupled.solve(component, F, weights, capacity)
+        for c in component:
+            solutions[c.name] = CorridorSolution(corridor=c.name, y=y[c.name], result=result)
+    return {c.name: solutions[c.name] for c in corridors}

@@ -24,9 +24,17 @@ class NetworkConfig:
     flows.csv, relative to the directory the command runs in."""
     timezone: str = "America/Los_Angeles"
     """The network's local time zone (the wall-clock times of its trips)."""
+    terminal_scale: float = 1.0
+    """Every finite terminal capacity (regions.csv's ops_per_slot) is multiplied by this,
+    rounded half up (``sweep=terminal`` sweeps it); unlimited regions stay unlimited."""
 
     def validate(self, key: str = "network") -> None:
         require(bool(self.name.strip()), f"{key}.name", "must name a network")
         if self.path is not None:
             require(bool(self.path.strip()), f"{key}.path", "must name a folder")
         require(bool(self.timezone.strip()), f"{key}.timezone", "must name a time zone")
+        require(
+            self.terminal_scale >= 0,
+            f"{key}.terminal_scale",
+            f"must be >= 0, got {self.terminal_scale}",
+        )
