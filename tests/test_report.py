@@ -8,6 +8,7 @@ import re
 import subprocess
 import sys
 
+import pyarrow.parquet as pq
 import pytest
 from conftest import ROOT
 
@@ -59,6 +60,17 @@ def test_the_report_states_provenance_both_readings_and_the_misses(paper):
                    "fig7_comparison", "fig8_sensitivity", "lanes_aircraft"):  # fmt: skip
         assert f"figures/{figure}.png" in text
         assert (paper / "figures" / f"{figure}.png").stat().st_size > 10_000, figure
+
+
+@pytest.mark.slow
+def test_every_table_of_the_paper_runs_is_documented_and_carries_provenance(paper):
+    from uamdac import columns, provenance
+
+    for path in paper.rglob("*.parquet"):  # the coupled run adds terminals.parquet
+        assert path.stem in columns.TABLES, path
+        undocumented = [c for c in pq.read_schema(path).names if not columns.documented(c)]
+        assert not undocumented, f"{path}: {undocumented} missing from uamdac/columns.py"
+        assert provenance.from_parquet(path)["uamdac"], path
 
 
 def test_a_tolerance_reads_both_sides_and_ranges():

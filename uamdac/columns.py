@@ -11,7 +11,8 @@ Conventions:
 * **No duplicated columns**: a config value appears once, as ``group.key``; in metrics rows
   ``corridor.lanes``, ``corridor.capacity`` and ``corridor.tau`` are the row's corridor's own
   values (its override, else the shared one).
-* **Fractions** (``shortfall_rate``, ``mean_utilization``, ``gap``) are stored as fractions in
+* **Fractions** (``shortfall_rate``, ``mean_utilization``, ``gap``, a terminal's
+  ``utilization``) are stored as fractions in
   [0, 1]; the printed tables, figures and REPORT.md show them as percentages.
 
 The docs page "Columns" is generated from :data:`COLUMNS` by :func:`markdown`; a test fails on
@@ -41,26 +42,28 @@ TABLES = {
     "trips": "trip-level demand: every addressable trip and its UAM alternative",
     "flights": "trip-level demand: every dispatched aircraft",
     "passengers": "trip-level demand: every trip's outcome under each policy and mode",
+    "terminals": "terminal operations per mode, policy, region and slot (finite terminals)",
 }
 """Table name (``<name>.parquet``) -> what one row holds."""
 
 _S, _M = ("schedule",), ("metrics", "results")
 _SM = ("schedule", "metrics", "results")
+_TM = ("terminals",)
 _T, _F, _P = ("trips",), ("flights",), ("passengers",)
 
 COLUMNS: dict[str, Column] = {
     # keys
     "mode": Column(
-        ("schedule", "metrics", "results", "passengers", "trips"),
+        ("schedule", "metrics", "results", "passengers", "trips", "terminals"),
         "category",
         "evaluation mode: as_scheduled (schedules scored as written, the paper's convention) "
         "or flush_enforced (reversed lanes stay dark for their flush). In trips.parquet: the "
         "source's travel mode (e.g. PRIVATE_AUTO).",
     ),
     "policy": Column(
-        ("schedule", "metrics", "results", "passengers"),
+        ("schedule", "metrics", "results", "passengers", "terminals"),
         "category",
-        "dynamic, fixed_split, fixed_asymmetric, greedy or rolling.",
+        "dynamic, dynamic_uncoupled, fixed_split, fixed_asymmetric, greedy or rolling.",
     ),
     "corridor": Column(
         ("demand", "schedule", "metrics", "results", "flights"), "category", "corridor name."
@@ -70,8 +73,12 @@ COLUMNS: dict[str, Column] = {
         "category",
         "direction of travel, e.g. CC->SV.",
     ),
-    "slot": Column(("demand", "schedule"), "slot", "slot index from horizon.start, 0-based."),
-    "time": Column(("demand", "schedule"), "HH:MM", "clock time at which the slot starts."),
+    "slot": Column(
+        ("demand", "schedule", "terminals"), "slot", "slot index from horizon.start, 0-based."
+    ),
+    "time": Column(
+        ("demand", "schedule", "terminals"), "HH:MM", "clock time at which the slot starts."
+    ),
     # demand and schedule
     "aircraft": Column(("demand",), "aircraft / slot", "aircraft demand F of the slot."),
     "lanes": Column(_S, "lanes", "active lanes y in this direction and slot."),
@@ -80,7 +87,11 @@ COLUMNS: dict[str, Column] = {
     "capacity": Column(_S, "aircraft / slot", "capacity K·y of the slot."),
     "demand": Column(_SM, "aircraft", "demand F (per slot, or summed over the day)."),
     "served": Column(_SM, "aircraft", "aircraft served: min(F, K·y), per slot or summed."),
-    "shortfall": Column(_SM, "aircraft", "demand not served: max(0, F − K·y)."),
+    "shortfall": Column(_SM, "aircraft", "demand not served: lane_shortfall + terminal_shortfall."),
+    "lane_shortfall": Column(_SM, "aircraft", "demand the lanes could not carry: max(0, F − K·y)."),
+    "terminal_shortfall": Column(
+        _SM, "aircraft", "flights the lanes could carry but a full terminal turned away."
+    ),
     "waste": Column(_SM, "aircraft-slots", "unused capacity: max(0, K·y − F)."),
     "flushing": Column(_S, "lanes", "lanes of the corridor inside their flush window."),
     "flush_excess": Column(
@@ -109,6 +120,10 @@ COLUMNS: dict[str, Column] = {
         "solve status (optimal, feasible, ok for a rule); in results, failed for a failed run.",
     ),
     "termination": Column(_M, "category", "the solver's termination condition."),
+    "component": Column(
+        _M, "text", "the coupled component (corridors sharing a finite terminal) solved together."
+    ),
+    "iterations": Column(_M, "count", "decomposition iterations of the corridor's solve."),
     "solver_objective": Column(_M, "weighted", "the objective the solver reported."),
     "bound": Column(_M, "weighted", "the solver's dual bound."),
     "gap": Column(_M, "fraction (0–1)", "relative gap |objective − bound| / |objective|."),
@@ -122,6 +137,9 @@ COLUMNS: dict[str, Column] = {
     ),
     "passengers_spilled_corridor": Column(
         _M, "passengers", "dispatched passengers whose flight found no corridor capacity."
+    ),
+    "passengers_spilled_terminal": Column(
+        _M, "passengers", "dispatched passengers whose flight a full terminal turned away."
     ),
     "passengers_served": Column(_M, "passengers", "passengers who flew."),
     "person_hours_saved": Column(
@@ -139,6 +157,13 @@ COLUMNS: dict[str, Column] = {
     "mean_door_to_door_minutes_all_trips_no_uam": Column(
         _M, "min", "mean driving time over every addressable trip."
     ),
+    # terminals
+    "region": Column(_TM, "category", "the terminal's region."),
+    "departures": Column(_TM, "aircraft / slot", "served departures from the region."),
+    "arrivals": Column(_TM, "aircraft / slot", "served arrivals (entered transit_slots before)."),
+    "operations": Column(_TM, "aircraft / slot", "departures + arrivals."),
+    "ops_per_slot": Column(_TM, "aircraft / slot", "the terminal's capacity (missing: unlimited)."),
+    "utilization": Column(_TM, "fraction (0–1)", "operations / ops_per_slot."),
     # results (sweeps)
     "run": Column(("results",), "index", "the run's job number in the sweep."),
     "run_dir": Column(("results",), "path", "the run's folder, relative to the sweep folder."),
@@ -186,7 +211,7 @@ COLUMNS: dict[str, Column] = {
     "outcome": Column(
         _P,
         "category",
-        "not_captured, served, spilled_dispatch or spilled_corridor.",
+        "not_captured, served, spilled_dispatch, spilled_corridor or spilled_terminal.",
     ),
     "spill_reason": Column(_P, "category", "why a spilled passenger drove (wait, closed, …)."),
     "drive_minutes": Column(_P, "min", "the trip's driving time."),
