@@ -11,9 +11,10 @@ import pytest
 from conftest import compose_cfg
 
 from uamdac.app import typed_config
-from uamdac.corridors import setup
-from uamdac.demand import load_demand
-from uamdac.passengers import rejected_flights
+from uamdac.config import DispatchConfig
+from uamdac.corridors import Horizon, setup
+from uamdac.demand import Itinerary, load_demand
+from uamdac.passengers import passenger_outcomes, rejected_flights
 from uamdac.pipeline import run
 
 PAPER = {"captured": 14241, "spilled": 5113, "aircraft": 2280, "am_peak": 39, "pm_peak": 50,
@@ -172,3 +173,154 @@ def test_a_day_without_captured_passengers_runs_cleanly():
     m = empty.summary.iloc[0]
     assert m["passengers_captured"] == 0 and m["person_hours_saved"] == 0
     assert np.isnan(m["mean_door_to_door_minutes"])
+
+
+def small_day() -> tuple[Itinerary, pd.DataFrame]:
+    """Seven trips on two corridors (one not captured, one spilled at dispatch), three flights,
+    and four schedules of which two reject the same flights."""
+    trips = pd.DataFrame(
+        {
+            "passenger_id": range(7),
+            "captured": [True, True, False, True, True, True, True],
+            "corridor": ["A-B", "C-B", "A-B", "A-B", "C-B", "A-B", "C-B"],
+            "origin_region": ["A", "C", "B", "A", "B", "A", "C"],
+            "destination_region": ["B", "B", "A", "B", "C", "B", "B"],
+            "origin_vertiport": ["a1", "c1", "b1", "a2", "b1", "a1", "c1"],
+            "destination_vertiport": ["b1", "b1", "a1", "b1", "c1", "b1", "b1"],
+            "duration_minutes": [90, 60, 45, 80, 70, 95, 65],
+            "uam_minutes": [40.0, 30.0, 50.0, 35.0, 33.0, 41.0, 31.0],
+            "advantage_minutes": [50.0, 30.0, -5.0, 45.0, 37.0, 54.0, 34.0],
+        }
+    )
+    boarding = pd.DataFrame(
+        {  # passenger 5 gave up waiting; the others boarded flights 0-2
+            "passenger_id": [0, 1, 3, 4, 5, 6],
+            "arrival_minute": [301.0, 305.0, 302.0, 318.0, 303.0, 306.0],
+            "arrival_slot": [0, 0, 0, 1, 0, 0],
+            "leave_slot": [0, 1, 1, 1, 2, 1],
+            "flight_id": [0, 1, 0, 2, -1, 1],
+            "spill_reason": ["", "", "", "", "wait", ""],
+        }
+    )
+    flights = pd.DataFrame(
+        {
+            "flight_id": [0, 1, 2],
+            "corridor": ["A-B", "C-B", "C-B"],
+            "direction": ["A->B", "C->B", "B->C"],
+            "entry_slot": [1, 2, 2],
+            "entry_minute": [312.0, 321.0, 322.0],
+        }
+    )
+    slots = [("A-B", "A->B", 1), ("C-B", "C->B", 2), ("C-B", "B->C", 2)]
+    shortfalls = {  # (mode, policy): shortfall per slot above
+        ("as_scheduled", "p"): [1, 0, 0],
+        ("as_scheduled", "q"): [0, 1, 1],
+        ("flush_enforced", "p"): [1, 0, 0],
+        ("flush_enforced", "q"): [0, 0, 0],
+    }
+    schedule = pd.DataFrame(
+        [
+            {"mode": m, "policy": p, "corridor": c, "direction": d, "slot": t, "shortfall": s}
+            for (m, p), short in shortfalls.items()
+            for (c, d, t), s in zip(slots, short, strict=True)
+        ]
+    )
+    itinerary = Itinerary(("A-B", "C-B", "D-B"), trips, boarding, flights, {})
+    return itinerary, schedule
+
+
+def test_passenger_outcomes_match_a_row_by_row_account():
+    """The vectorised table and metrics against a plain loop over schedules and trips."""
+    itinerary, schedule = small_day()
+    horizon = Horizon(start_minute=300, slot_minutes=10, slots=6)
+    table, per_corridor, totals = passenger_outcomes(
+        itinerary, schedule, horizon, DispatchConfig(spill_counts_wait=True)
+    )
+    boarded = itinerary.passengers.set_index("passenger_id")
+    rows = []
+    for (mode, policy), mine in schedule.groupby(["mode", "policy"], sort=False):
+        # one flight per slot here, so a shortfall of 1 rejects that slot's flight
+        short = mine.set_index(["corridor", "direction", "slot"])["shortfall"]
+        for trip in itinerary.trips.itertuples():
+            row = {"mode": mode, "policy": policy, "passenger_id": trip.passenger_id}
+            if not trip.captured:
+                row |= {"outcome": "not_captured", "spill_reason": pd.NA,
+                        "door_to_door_minutes": trip.duration_minutes}  # fmt: skip
+                rows.append(row | {"flight_id": pd.NA, "arrival_slot": pd.NA})
+                continue
+            b = boarded.loc[trip.passenger_id]
+            lost = 300 + (b.leave_slot + 1) * 10 - b.arrival_minute
+            row |= {"flight_id": b.flight_id if b.flight_id >= 0 else pd.NA,
+                    "arrival_slot": b.arrival_slot}  # fmt: skip
+            if b.flight_id < 0:
+                row |= {"outcome": "spilled_dispatch", "spill_reason": b.spill_reason,
+                        "door_to_door_minutes": trip.duration_minutes + lost}  # fmt: skip
+            else:
+                f = itinerary.flights.set_index("flight_id").loc[b.flight_id]
+                if short[(f.corridor, f.direction, f.entry_slot)] > 0:
+                    row |= {"outcome": "spilled_corridor", "spill_reason": "corridor",
+                            "door_to_door_minutes": trip.duration_minutes + lost}  # fmt: skip
+                else:
+                    waited = (b.leave_slot - b.arrival_slot) * 10
+                    row |= {"outcome": "served", "spill_reason": pd.NA,
+                            "door_to_door_minutes": trip.uam_minutes + waited}  # fmt: skip
+            rows.append(row)
+    expected = pd.DataFrame(rows)
+    got = table[expected.columns]
+    assert len(table) == 4 * 7
+    assert (got["outcome"] == expected["outcome"]).all()
+    assert got["spill_reason"].fillna("-").tolist() == expected["spill_reason"].fillna("-").tolist()
+    assert got["flight_id"].fillna(-1).tolist() == expected["flight_id"].fillna(-1).tolist()
+    assert got["arrival_slot"].fillna(-1).tolist() == expected["arrival_slot"].fillna(-1).tolist()
+    for column in ("mode", "policy", "passenger_id", "door_to_door_minutes"):
+        assert got[column].tolist() == expected[column].tolist(), column
+    trips = itinerary.trips.set_index("passenger_id")
+    for column in ("corridor", "origin_vertiport", "destination_vertiport"):
+        assert table[column].tolist() == trips[column].tolist() * 4
+    assert table["direction"].tolist()[:7] == [
+        "A->B",
+        "C->B",
+        "B->A",
+        "A->B",
+        "B->C",
+        "A->B",
+        "C->B",
+    ]
+    assert table["spill_reason"].dtype == "string" and table["flight_id"].dtype == "Int64"
+
+    expected["drive"] = np.tile(trips["duration_minutes"].to_numpy(float), 4)
+    expected["corridor"] = np.tile(trips["corridor"].to_numpy(), 4)
+    expected["captured"] = np.tile(trips["captured"].to_numpy(), 4)
+    by = per_corridor.set_index(["mode", "policy", "corridor"])
+    assert len(by) == 4 * 3 and (by.xs("D-B", level="corridor")["addressable_trips"] == 0).all()
+    for (mode, policy, corridor), mine in expected.groupby(["mode", "policy", "corridor"]):
+        got = by.loc[(mode, policy, corridor)]
+        assert got["passengers_served"] == (mine["outcome"] == "served").sum()
+        assert got["passengers_spilled_corridor"] == (mine["outcome"] == "spilled_corridor").sum()
+        assert got["passengers_captured"] == mine["captured"].sum()
+        saved = (mine["drive"] - mine["door_to_door_minutes"]).sum() / 60
+        assert got["person_hours_saved"] == pytest.approx(saved)
+        captured = mine[mine["captured"]]
+        assert got["mean_door_to_door_minutes"] == pytest.approx(
+            captured["door_to_door_minutes"].mean()
+        )
+    total = totals.set_index(["mode", "policy"])
+    assert total.loc[("as_scheduled", "q"), "passengers_spilled_corridor"] == 3
+    assert total.loc[("flush_enforced", "q"), "passengers_served"] == 5
+
+    # without the table, the same metrics
+    none, per_corridor_only, totals_only = passenger_outcomes(
+        itinerary, schedule, horizon, DispatchConfig(spill_counts_wait=True), table=False
+    )
+    assert none is None
+    pd.testing.assert_frame_equal(per_corridor_only, per_corridor)
+    pd.testing.assert_frame_equal(totals_only, totals)
+
+
+def test_a_run_without_trip_tables_skips_the_passengers_table_with_the_same_metrics(tables):
+    lean = run(typed_config(compose_cfg()), trip_tables=False)
+    assert "passengers" not in lean.extra and "passengers" in tables.extra
+    columns = [c for c in tables.metrics if not c.endswith("_seconds")]
+    pd.testing.assert_frame_equal(lean.metrics[columns], tables.metrics[columns])
+    columns = [c for c in tables.summary if not c.endswith("_seconds")]
+    pd.testing.assert_frame_equal(lean.summary[columns], tables.summary[columns])

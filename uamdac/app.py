@@ -76,7 +76,7 @@ def produce(
     if config.solver.workers is None:  # recorded in metrics.parquet as the count used
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
-    tables = run(config, demand=demand)
+    tables = run(config, demand=demand, trip_tables=trips)
     with staged(outdir) as stage:  # tables and figures land together, or nothing does
         written = write_tables(tables, stage, trip_tables=trips)
         if figures:

@@ -21,6 +21,8 @@ Person-hours saved are the same over both (a trip not captured saves nothing).
 
 from __future__ import annotations
 
+from itertools import pairwise
+
 import numpy as np
 import pandas as pd
 
@@ -91,15 +93,35 @@ def passenger_metrics(
     }
 
 
+def repeated(column: pd.Series, times: int) -> pd.api.extensions.ExtensionArray:
+    """``column`` stacked ``times`` over: a text column's chunks are shared, not copied."""
+    return pd.concat([column] * times, ignore_index=True).array
+
+
+def stacked(columns: list[pd.api.extensions.ExtensionArray]) -> pd.api.extensions.ExtensionArray:
+    """Text columns one after the other (their chunks shared, not copied)."""
+    return pd.concat([pd.Series(c, copy=False) for c in columns], ignore_index=True).array
+
+
+def missing_below_zero(values: np.ndarray, times: int) -> pd.arrays.IntegerArray:
+    """A nullable integer column of ``values`` stacked ``times`` over, -1 (none) missing."""
+    return pd.arrays.IntegerArray(np.tile(values, times), np.tile(values < 0, times))
+
+
 def passenger_outcomes(
     itinerary: Itinerary,
     schedule: pd.DataFrame,
     horizon: Horizon,
     dispatch: DispatchConfig,
-) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    table: bool = True,
+) -> tuple[pd.DataFrame | None, pd.DataFrame, pd.DataFrame]:
     """The ``passengers.parquet`` table (one row per evaluation mode × policy × addressable
-    trip), the passenger metrics per mode × policy × corridor (every corridor of the network,
-    fed or not) and the network's totals per mode × policy."""
+    trip; None unless ``table``: a run that writes no trip table skips its ~10 rows per trip),
+    the passenger metrics per mode × policy × corridor (every corridor of the network, fed or
+    not) and the network's totals per mode × policy.
+
+    Outcomes depend on a schedule only through its rejected flights, so they are computed once
+    per distinct set of rejections (evaluation modes and policies often agree)."""
     trips, boarding = itinerary.trips, itinerary.passengers
     n = len(trips)
     captured = trips["captured"].to_numpy(bool)
@@ -118,20 +140,35 @@ def passenger_outcomes(
         lost[who] = (gave_up_at - boarding["arrival_minute"]).to_numpy()
     dispatch_reason = np.zeros(n, np.int64)  # codes into SPILL_REASONS
     dispatch_reason[who] = pd.Index(SPILL_REASONS).get_indexer(boarding["spill_reason"])
-
-    direction = (trips["origin_region"] + "->" + trips["destination_region"]).array
-    corridor = trips["corridor"].to_numpy()
     positive = (trips["advantage_minutes"] > 0).to_numpy()
-    on = {name: corridor == name for name in itinerary.corridors}
 
+    # each corridor's trips as one slice (in trip order, so every sum adds the same values in
+    # the same order as over the corridor's rows picked out of the whole table)
+    code = pd.Index(itinerary.corridors).get_indexer(trips["corridor"])
+    by_corridor = np.argsort(code, kind="stable")
+    bounds = np.searchsorted(code[by_corridor], np.arange(len(itinerary.corridors) + 1))
+    slices = [slice(a, b) for a, b in pairwise(bounds)]
+    captured_c, positive_c, drive_c = (
+        captured[by_corridor],
+        positive[by_corridor],
+        drive[by_corridor],
+    )
+
+    keys = schedule[["mode", "policy"]].drop_duplicates().reset_index(drop=True)
     rejections = rejected_flights(itinerary.flights, schedule)
-    frames, rows, totals = [], [], []
-    for mode, policy in schedule[["mode", "policy"]].drop_duplicates().itertuples(index=False):
-        mine = rejections[(rejections["mode"] == mode) & (rejections["policy"] == policy)]
-        rejected = np.zeros(len(itinerary.flights) + 1, bool)  # index -1: no flight
-        rejected[mine["flight_id"].to_numpy()] = mine["rejected"].to_numpy()
+    pair = pd.MultiIndex.from_frame(keys).get_indexer(
+        pd.MultiIndex.from_frame(rejections[["mode", "policy"]])
+    )
+    rejected = np.zeros((len(keys), len(itinerary.flights) + 1), bool)  # column -1: no flight
+    rejected[pair, rejections["flight_id"].to_numpy()] = rejections["rejected"].to_numpy()
+
+    distinct: dict[bytes, int] = {}  # a set of rejections -> its number
+    of_key = [distinct.setdefault(r.tobytes(), len(distinct)) for r in rejected]
+    firsts = [of_key.index(j) for j in range(len(distinct))]  # the first key of each
+    outcomes, door_to_door, reasons, corridor_rows, network_rows = [], [], [], [], []
+    for row in firsts:
         outcome = np.select(
-            [~captured, flight < 0, rejected[flight]],
+            [~captured, flight < 0, rejected[row][flight]],
             [NOT_CAPTURED, SPILLED_DISPATCH, SPILLED_CORRIDOR],
             SERVED,
         )
@@ -140,42 +177,53 @@ def passenger_outcomes(
             uam + waited * horizon.slot_minutes,
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
-        reason = np.where(outcome == SPILLED_CORRIDOR, CORRIDOR_REASON, dispatch_reason)
-        frames.append(
-            pd.DataFrame(
-                {
-                    "mode": mode,
-                    "policy": policy,
-                    "passenger_id": trips["passenger_id"].to_numpy(),
-                    "captured": captured,
-                    "corridor": trips["corridor"].array,
-                    "direction": direction,
-                    "origin_vertiport": trips["origin_vertiport"].array,
-                    "destination_vertiport": trips["destination_vertiport"].array,
-                    "arrival_slot": arrival_slot,
-                    "flight_id": flight,
-                    "outcome": labels(OUTCOMES, outcome),
-                    "spill_reason": labels(SPILL_REASONS, reason),
-                    "drive_minutes": drive,
-                    "door_to_door_minutes": minutes,
-                }
-            )
-        )
-        key = {"mode": mode, "policy": policy}
-        for name, mine in on.items():
-            rows.append(
-                key
-                | {"corridor": name}
+        outcomes.append(outcome)
+        door_to_door.append(minutes)
+        reasons.append(np.where(outcome == SPILLED_CORRIDOR, CORRIDOR_REASON, dispatch_reason))
+        outcome_c, minutes_c = outcome[by_corridor], minutes[by_corridor]
+        corridor_rows.append(
+            [
+                {"corridor": name}
                 | passenger_metrics(
-                    captured[mine], positive[mine], outcome[mine], drive[mine], minutes[mine]
+                    captured_c[s], positive_c[s], outcome_c[s], drive_c[s], minutes_c[s]
                 )
-            )
-        totals.append(key | passenger_metrics(captured, positive, outcome, drive, minutes))
-    table = pd.concat(frames, ignore_index=True)
-    for column in ("arrival_slot", "flight_id"):  # -1: none
-        table[column] = table[column].astype("Int64").mask(table[column] < 0)
-    table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table, pd.DataFrame(rows), pd.DataFrame(totals)
+                for name, s in zip(itinerary.corridors, slices, strict=True)
+            ]
+        )
+        network_rows.append(passenger_metrics(captured, positive, outcome, drive, minutes))
+    rows, totals = [], []
+    for key, j in zip(keys.to_dict("records"), of_key, strict=True):
+        rows += [key | metrics for metrics in corridor_rows[j]]
+        totals.append(key | network_rows[j])
+    if not table:
+        return None, pd.DataFrame(rows), pd.DataFrame(totals)
+
+    k = len(keys)
+    constant = {v: labels([v], np.zeros(n, np.int64)) for v in pd.unique(keys.to_numpy().ravel())}
+    outcome_text = [labels(OUTCOMES, o) for o in outcomes]
+    no_reason = [r or None for r in SPILL_REASONS]  # '' (not spilled): missing
+    reason_text = [pd.array(no_reason, dtype="string").take(r) for r in reasons]
+    direction = trips["origin_region"] + "->" + trips["destination_region"]
+    passengers = pd.DataFrame(
+        {
+            "mode": stacked([constant[m] for m in keys["mode"]]),
+            "policy": stacked([constant[p] for p in keys["policy"]]),
+            "passenger_id": np.tile(trips["passenger_id"].to_numpy(), k),
+            "captured": np.tile(captured, k),
+            "corridor": repeated(trips["corridor"], k),
+            "direction": repeated(direction, k),
+            "origin_vertiport": repeated(trips["origin_vertiport"], k),
+            "destination_vertiport": repeated(trips["destination_vertiport"], k),
+            "arrival_slot": missing_below_zero(arrival_slot, k),
+            "flight_id": missing_below_zero(flight, k),
+            "outcome": stacked([outcome_text[j] for j in of_key]),
+            "spill_reason": stacked([reason_text[j] for j in of_key]),
+            "drive_minutes": np.tile(drive, k),
+            "door_to_door_minutes": np.concatenate([door_to_door[j] for j in of_key]),
+        },
+        copy=False,
+    )
+    return passengers, pd.DataFrame(rows), pd.DataFrame(totals)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:

@@ -96,10 +96,15 @@ def config_columns(config: Config) -> dict[str, Any]:
 
 
 def run(
-    config: Config, backend: Backend | None = None, demand: AirspaceDemand | None = None
+    config: Config,
+    backend: Backend | None = None,
+    demand: AirspaceDemand | None = None,
+    trip_tables: bool = True,
 ) -> Tables:
     """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
-    skips loading it (a sweep passes the demand it shares between runs)."""
+    skips loading it (a sweep passes the demand it shares between runs); without
+    ``trip_tables`` the passengers table (a row per mode × policy × trip, most of a trip-level
+    run's time) is not built, and the passenger metrics are the same."""
     horizon, corridors = setup(config)
     if demand is None:
         demand = load_demand(config, horizon, corridors)
@@ -140,9 +145,11 @@ def run(
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
     extra = dict(demand.tables)
     if demand.itinerary is not None:
-        extra["passengers"], per_corridor, network_totals = passenger_outcomes(
-            demand.itinerary, schedule, horizon, config.dispatch
+        passengers, per_corridor, network_totals = passenger_outcomes(
+            demand.itinerary, schedule, horizon, config.dispatch, table=trip_tables
         )
+        if passengers is not None:
+            extra["passengers"] = passengers
         metrics = metrics.merge(per_corridor, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
