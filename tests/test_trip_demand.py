@@ -11,6 +11,7 @@ from uamdac.config import DispatchConfig, NetworkConfig, SyntheticDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import geography, synthetic
 from uamdac.demand.capture import select, uam_minutes
+from uamdac.demand.synthetic import as_text_order
 from uamdac.demand.trips import trip_ends
 from uamdac.network import load_network
 
@@ -133,3 +134,11 @@ def test_f_counts_the_flights_by_entry_slot():
     on_board = boarding[boarding["flight_id"] >= 0]
     assert on_board.groupby("flight_id").size().to_list() == flights["passengers"].to_list()
     assert set(boarding["spill_reason"]) <= {"", "wait", "closed"}
+
+
+def test_ids_sort_as_their_text_does():
+    numbers = np.array([0, 1, 2, 9, 10, 11, 19, 20, 100, 101, 110, 1000, 99, 5, 50, 500, 10])
+    padded, digits = as_text_order(numbers)
+    order = np.lexsort((digits, padded))
+    by_text = sorted(range(numbers.size), key=lambda i: (str(numbers[i]), i))
+    assert order.tolist() == by_text

@@ -28,25 +28,15 @@ import pandas as pd
 
 from uamdac.config import DispatchConfig
 from uamdac.corridors import Horizon
-from uamdac.demand import Itinerary
+from uamdac.demand import Itinerary, labels
 
 OUTCOMES = ("not_captured", "served", "spilled_dispatch", "spilled_corridor")
-TEXT = pd.Series([""]).dtype
-"""pandas' default text dtype (the one a column of Python strings gets)."""
 NOT_CAPTURED, SERVED, SPILLED_DISPATCH, SPILLED_CORRIDOR = range(4)
 
 
 SPILL_REASONS = ("", "wait", "closed", "corridor")
 """Why a passenger drove ('' when not spilled): the dispatch reasons, then the corridor's."""
 CORRIDOR_REASON = SPILL_REASONS.index("corridor")
-
-
-def labels(
-    vocabulary: tuple[str, ...] | list[str], codes: np.ndarray
-) -> pd.api.extensions.ExtensionArray:
-    """A text column from codes into a small vocabulary: taken from one short text array, so a
-    table of millions of rows converts a handful of strings, not millions."""
-    return pd.Series(list(vocabulary), dtype=TEXT).array.take(codes)
 
 
 def mean(values: np.ndarray) -> float:

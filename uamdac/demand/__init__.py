@@ -19,6 +19,17 @@ from uamdac.corridors import Corridor, Horizon
 from uamdac.errors import ConfigError
 from uamdac.network import Network, load_network
 
+TEXT = pd.Series([""]).dtype
+"""pandas' default text dtype (the one a column of Python strings gets)."""
+
+
+def labels(
+    vocabulary: tuple[str, ...] | list[str] | np.ndarray, codes: np.ndarray
+) -> pd.api.extensions.ExtensionArray:
+    """A text column from codes into a small vocabulary: taken from one short text array, so a
+    table of millions of rows converts a handful of strings, not millions."""
+    return pd.Series(list(vocabulary), dtype=TEXT).array.take(codes)
+
 
 @dataclass(frozen=True)
 class Itinerary:

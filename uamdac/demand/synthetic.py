@@ -39,7 +39,7 @@ import pandas as pd
 from uamdac.config import DispatchConfig, SyntheticDemandConfig
 from uamdac.config.checks import MAX_TRIPS
 from uamdac.corridors import Corridor, Horizon
-from uamdac.demand import AirspaceDemand
+from uamdac.demand import AirspaceDemand, labels
 from uamdac.demand.geography import haversine_km, zones
 from uamdac.demand.trips import build
 from uamdac.errors import DemandError
@@ -65,6 +65,8 @@ COUNTER_FLOW = 0.3
 """Share of a direction's peak delay felt by the opposite direction at the same time."""
 MODES = (("PRIVATE_AUTO", 0.85), ("CARPOOL", 0.12), ("ON_DEMAND_AUTO", 0.03))
 OTHER_PURPOSES = ("SHOP", "SOCIAL", "EAT", "RECREATION", "MAINTENANCE", "OTHER")
+PURPOSES = ("WORK", "HOME", *OTHER_PURPOSES)
+"""The commute's two purposes, then the others (codes into this in the generator)."""
 
 
 def _window(
@@ -88,11 +90,27 @@ def congestion(
     return 1.0 + np.where(morning, am + COUNTER_FLOW * pm, pm + COUNTER_FLOW * am)
 
 
-def clock_strings(minute: np.ndarray, timezone: str) -> np.ndarray:
-    """Replica's ``start_time`` text: ``yyyy-mm-dd hh:mm:ss <time zone>``."""
+def clock_strings(minute: np.ndarray, timezone: str) -> pd.api.extensions.ExtensionArray:
+    """Replica's ``start_time`` text: ``yyyy-mm-dd hh:mm:ss <time zone>`` (each distinct
+    second formatted once: a day has far fewer of them than trips)."""
     seconds = np.round(np.asarray(minute) * 60).astype(np.int64)
-    stamps = pd.Timestamp(DATE) + pd.to_timedelta(seconds, unit="s")
-    return (stamps.strftime("%Y-%m-%d %H:%M:%S") + f" {timezone}").to_numpy()
+    distinct, inverse = np.unique(seconds, return_inverse=True)
+    stamps = pd.Timestamp(DATE) + pd.to_timedelta(distinct, unit="s")
+    return (stamps.strftime("%Y-%m-%d %H:%M:%S") + f" {timezone}").array.take(inverse)
+
+
+def numbered(prefix: str, numbers: np.ndarray) -> pd.api.extensions.ExtensionArray:
+    """Ids as text: ``prefix`` followed by each number."""
+    return (prefix + pd.Series(numbers).astype(str)).array
+
+
+def as_text_order(numbers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two sort keys that order non-negative integers as their decimal text does ('10' before
+    '2'), without making the text: the number padded with zeros on the right to a common
+    width, then its digit count (a prefix before its zero extensions: '1' before '10')."""
+    width = len(str(int(numbers.max(initial=0))))
+    digits = 1 + sum((numbers >= 10**k).astype(np.int64) for k in range(1, width))
+    return numbers * 10 ** (width - digits), digits
 
 
 def flows_of(network: Network, scale: float) -> pd.DataFrame:
@@ -152,7 +170,7 @@ def generate_trips(demand: SyntheticDemandConfig, network: Network) -> pd.DataFr
         origins += [home_zone, work_zone]
         destinations += [work_zone, home_zone]
         minutes += [_window(rng, n, AM_WINDOW, AM_SHAPE), _window(rng, n, PM_WINDOW, PM_SHAPE)]
-        purposes += [np.full(n, "WORK"), np.full(n, "HOME")]
+        purposes += [np.full(n, PURPOSES.index("WORK")), np.full(n, PURPOSES.index("HOME"))]
         persons += [ids, ids]
     other = flows["other_trips"].to_numpy()
     n = int(other.sum())
@@ -168,7 +186,7 @@ def generate_trips(demand: SyntheticDemandConfig, network: Network) -> pd.DataFr
         origins.append(origin)
         destinations.append(destination)
         minutes.append(_window(rng, n, OTHER_WINDOW, OTHER_SHAPE))
-        purposes.append(rng.choice(np.array(OTHER_PURPOSES), size=n))
+        purposes.append(len(PURPOSES) - len(OTHER_PURPOSES) + rng.choice(len(OTHER_PURPOSES), n))
         persons.append(person + np.arange(n))
 
     o, d = np.concatenate(origins), np.concatenate(destinations)
@@ -184,24 +202,29 @@ def generate_trips(demand: SyntheticDemandConfig, network: Network) -> pd.DataFr
         * rng.lognormal(0.0, demand.drive_spread, size=o.size)
     )
     modes, shares = zip(*MODES, strict=True)
+    bgrp = zone["bgrp"].array
     trips = pd.DataFrame(
         {
-            "person_id": np.char.add("p", np.concatenate(persons).astype(str)),
-            "mode": rng.choice(np.array(modes), size=o.size, p=shares),
-            "travel_purpose": np.concatenate(purposes),
+            "person_id": numbered("p", np.concatenate(persons)),
+            "mode": labels(modes, rng.choice(len(modes), size=o.size, p=shares)),
+            "travel_purpose": labels(PURPOSES, np.concatenate(purposes)),
             "start_minute": minute,
             "duration_minutes": np.maximum(np.round(drive), 1).astype(np.int64),
             "distance_miles": (road_km / KM_PER_MILE).round(2),
-            "origin_bgrp": zone["bgrp"].to_numpy()[o],
+            "origin_bgrp": bgrp.take(o),
             "origin_bgrp_lat": lat[o],
             "origin_bgrp_lng": lng[o],
-            "destination_bgrp": zone["bgrp"].to_numpy()[d],
+            "destination_bgrp": bgrp.take(d),
             "destination_bgrp_lat": lat[d],
             "destination_bgrp_lng": lng[d],
         }
     )
-    trips = trips.sort_values(["start_minute", "person_id"], kind="stable", ignore_index=True)
-    trips.insert(0, "activity_id", np.char.add("t", np.arange(len(trips)).astype(str)))
+    # by start, then person id as text (stable: a person's two trips in one minute keep their
+    # order)
+    padded, digits = as_text_order(np.concatenate(persons))
+    order = np.lexsort((digits, padded, minute))
+    trips = trips.iloc[order].reset_index(drop=True)
+    trips.insert(0, "activity_id", numbered("t", np.arange(len(trips))))
     trips.insert(4, "start_time", clock_strings(trips["start_minute"].to_numpy(), network.timezone))
     return trips
 
