@@ -96,13 +96,14 @@ def test_region_assignment_by_county_or_by_radius():
     lat = np.array([37.978, 37.335, 37.702, 36.6])  # Concord, San Jose, Dublin, Monterey
     lng = np.array([-122.031, -121.891, -121.936, -121.9])
     bgrp = pd.Series(["060133200001", "060855001001", "060014001001", pd.NA], dtype="string")
+    names = np.array([*NETWORK.region_ids, ""])  # index -1: in no region
     region, port, km = trip_ends(bgrp, lat, lng, SyntheticDemandConfig(), NETWORK)
-    assert list(region) == ["CC", "SV", "", ""]
+    assert list(names[region]) == ["CC", "SV", "", ""]
     assert NETWORK.port_names[port[0]] == "Concord" and km[0] < 0.1
     assert NETWORK.port_names[port[1]] == "Downtown San Jose" and port[3] == -1
     radius = SyntheticDemandConfig(assign="radius", radius_km=12)
     region, _, _ = trip_ends(bgrp, lat, lng, radius, NETWORK)
-    assert list(region) == ["CC", "SV", "CC", ""]  # Dublin (Alameda) is 9 km from San Ramon
+    assert list(names[region]) == ["CC", "SV", "CC", ""]  # Dublin (Alameda) is 9 km from San Ramon
 
 
 def generate(corridors, network=NETWORK, **dispatch):

@@ -136,6 +136,11 @@ class Network:
         return np.array([v.region for v in self.vertiports])
 
     @functools.cached_property
+    def port_region_index(self) -> np.ndarray:
+        """Each vertiport's region as an index into :attr:`region_ids`."""
+        return pd.Index(self.region_ids).get_indexer(self.port_region)
+
+    @functools.cached_property
     def port_lat(self) -> np.ndarray:
         return np.array([v.lat for v in self.vertiports])
 

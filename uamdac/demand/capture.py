@@ -40,7 +40,7 @@ def select(advantage: np.ndarray, pc: float) -> tuple[np.ndarray, np.ndarray]:
     rank)."""
     advantage = np.asarray(advantage, float)
     n = advantage.size
-    order = np.lexsort((np.arange(n), -advantage))
+    order = np.argsort(-advantage, kind="stable")  # ties: the earlier trip first
     rank = np.empty(n, np.int64)
     rank[order] = np.arange(1, n + 1)
     target = int(np.floor(pc * n + 0.5))

@@ -15,10 +15,8 @@ import pandas as pd
 
 from uamdac.network import Network, haversine_km
 
-__all__ = ["ANY", "haversine_km", "nearest_vertiport", "offset_km", "zones"]
+__all__ = ["haversine_km", "nearest_vertiport", "offset_km", "zones"]
 
-ANY = "*"
-"""Region code that lets a point use any vertiport (``nearest_vertiport``)."""
 ZONES_PER_VERTIPORT = 15
 ZONE_LAYOUT_SEED = 20250417
 """Seed of the fixed zone layout (the paper's representative Thursday, 17 April 2025)."""
@@ -34,19 +32,21 @@ def nearest_vertiport(
     network: Network, lat: np.ndarray, lng: np.ndarray, region: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """For each point, the index (into ``network.vertiports``) of the nearest vertiport and its
-    great-circle distance in km. With ``region`` (one id per point) only that region's
-    vertiports count; a point whose region is not a known id gets index -1 and NaN.
+    great-circle distance in km. With ``region`` (one index into ``network.region_ids`` per
+    point; -1: any) only that region's vertiports count; a point whose region has none (or
+    without coordinates) gets index -1 and NaN.
 
     Trip ends sit on block-group centroids, so each distinct (lat, lng, region) is computed
     once: a day of trips has thousands of distinct ends, not millions."""
     lat, lng = np.asarray(lat, float), np.asarray(lng, float)
-    codes = np.full(lat.size, ANY, object) if region is None else np.asarray(region, object)
+    codes = np.full(lat.size, -1) if region is None else np.asarray(region, np.int64)
     points = pd.DataFrame({"lat": lat, "lng": lng, "region": codes})
     distinct = points.groupby(list(points), dropna=False, sort=False).ngroup().to_numpy()
     first = np.unique(distinct, return_index=True)[1]
     km = haversine_km(lat[first, None], lng[first, None], network.port_lat, network.port_lon)
     mine = codes[first, None]
-    km = np.where(((mine == ANY) | (mine == network.port_region)) & ~np.isnan(km), km, np.inf)
+    ours = (mine < 0) | (mine == network.port_region_index)
+    km = np.where(ours & ~np.isnan(km), km, np.inf)
     index = km.argmin(axis=1) if first.size else np.zeros(0, int)
     distance = km[np.arange(first.size), index]
     missing = ~np.isfinite(distance)

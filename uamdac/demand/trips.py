@@ -32,7 +32,7 @@ import pandas as pd
 
 from uamdac.config import DispatchConfig, TripDemandConfig
 from uamdac.corridors import Corridor, Horizon
-from uamdac.demand import AirspaceDemand, Itinerary
+from uamdac.demand import AirspaceDemand, Itinerary, labels
 from uamdac.demand.capture import select, uam_minutes
 from uamdac.demand.dispatch import BOARDED, CLOSED, REASONS, board, entry_minutes
 from uamdac.demand.geography import haversine_km, nearest_vertiport, offset_km
@@ -50,30 +50,34 @@ DROP_REASONS = ("outside_network", "within_region", "no_corridor")
 def trip_ends(
     bgrp: pd.Series, lat: np.ndarray, lng: np.ndarray, demand: TripDemandConfig, network: Network
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Region id ('' when in none), nearest vertiport of that region (-1) and the great-circle
-    km to it, for one end of every trip."""
+    """Region (an index into ``network.region_ids``, -1 when in none), nearest vertiport of
+    that region (-1) and the great-circle km to it, for one end of every trip."""
     n = len(lat)
     if demand.assign == "county":
-        prefix = bgrp.astype("string").str[:5]
-        region = prefix.map(network.county_region).fillna("").to_numpy(object)
-        known = np.flatnonzero(region != "")
+        # a day has far fewer block groups than trip ends: each is looked up once
+        codes, distinct = pd.factorize(bgrp)  # a missing block group: -1
+        number = {county: k for k, r in enumerate(network.regions) for county in r.counties}
+        prefix = pd.Series(distinct).astype("string").str[:5]
+        found = prefix.map(number).fillna(-1).to_numpy(np.int64)
+        region = np.append(found, -1)[codes]
+        known = np.flatnonzero(region >= 0)
         index = np.full(n, -1)
         km = np.full(n, np.nan)
         index[known], km[known] = nearest_vertiport(network, lat[known], lng[known], region[known])
     else:
         index, km = nearest_vertiport(network, lat, lng)
         inside = (index >= 0) & (km <= demand.radius_km)
-        region = np.where(inside, network.port_region[np.maximum(index, 0)], "")
-    region = np.where(index >= 0, region, "")
-    return region.astype(str), index, km
+        region = np.where(inside, network.port_region_index[np.maximum(index, 0)], -1)
+    return np.where(index >= 0, region, -1), index, km
 
 
 def outside_counties(trips: pd.DataFrame, o_region: np.ndarray, d_region: np.ndarray) -> str:
-    """The most common county prefixes among the trip ends outside every region, as text."""
+    """The most common county prefixes among the trip ends outside every region (-1), as
+    text."""
     ends = pd.concat(
         [
-            trips.loc[o_region == "", "origin_bgrp"],
-            trips.loc[d_region == "", "destination_bgrp"],
+            trips.loc[o_region < 0, "origin_bgrp"],
+            trips.loc[d_region < 0, "destination_bgrp"],
         ]
     )
     top = ends.dropna().astype("string").str[:5].value_counts().head(5)
@@ -83,19 +87,21 @@ def outside_counties(trips: pd.DataFrame, o_region: np.ndarray, d_region: np.nda
 
 
 def corridor_of(
-    o_region: np.ndarray, d_region: np.ndarray, corridors: tuple[Corridor, ...]
+    o_region: np.ndarray,
+    d_region: np.ndarray,
+    corridors: tuple[Corridor, ...],
+    region_ids: tuple[str, ...],
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Per trip, the index of the corridor joining its two regions (-1: none) and whether it
-    travels the corridor's b→a direction (1) or a→b (0)."""
-    ends = sorted({c.a for c in corridors} | {c.b for c in corridors})
-    number = {r: n for n, r in enumerate(ends)}
-    index = np.full((len(ends) + 1, len(ends) + 1), -1, np.int64)  # last row/column: unjoined
+    """Per trip (its two regions as indices into ``region_ids``, -1: none), the index of the
+    corridor joining its two regions (-1: none) and whether it travels the corridor's b→a
+    direction (1) or a→b (0)."""
+    number = {r: n for n, r in enumerate(region_ids)}
+    index = np.full((len(number) + 1, len(number) + 1), -1, np.int64)  # last row/col: none
     back = np.zeros_like(index)
     for k, c in enumerate(corridors):
         index[number[c.a], number[c.b]] = index[number[c.b], number[c.a]] = k
         back[number[c.b], number[c.a]] = 1
-    o, d = pd.Index(ends).get_indexer(o_region), pd.Index(ends).get_indexer(d_region)
-    return index[o, d], back[o, d]  # code -1 (not an end) picks the last row/column
+    return index[o_region, d_region], back[o_region, d_region]  # -1 picks the last row/col
 
 
 def build(
@@ -125,8 +131,8 @@ def build(
         demand,
         network,
     )
-    on, _ = corridor_of(o_region, d_region, corridors)
-    outside = (o_region == "") | (d_region == "")
+    on, _ = corridor_of(o_region, d_region, corridors, network.region_ids)
+    outside = (o_region < 0) | (d_region < 0)
     counts["outside_network"] = int(outside.sum())
     counts["within_region"] = int((~outside & (o_region == d_region)).sum())
     counts["no_corridor"] = int((~outside & (o_region != d_region) & (on < 0)).sum())
@@ -153,26 +159,24 @@ def build(
         lat[o_port[between]], lon[o_port[between]], lat[d_port[between]], lon[d_port[between]]
     )
     legs = uam_minutes(first_km[between], flight_km, last_km[between], dispatch)
-    table = trips.loc[between].copy()
-    table["origin_region"] = o_region[between]
-    table["destination_region"] = d_region[between]
-    table["corridor"] = np.array([c.name for c in corridors])[on[between]]
-    table["origin_vertiport"] = network.port_names[o_port[between]]
-    table["destination_vertiport"] = network.port_names[d_port[between]]
-    for leg in ("first_mile", "flight", "last_mile", "uam"):
-        table[f"{leg}_minutes"] = legs[leg]
-    table["advantage_minutes"] = table["duration_minutes"].to_numpy(float) - legs["uam"]
-    ports = np.stack([o_port[between], d_port[between]], axis=1)
-
-    arrival = table["start_minute"].to_numpy(float) + legs["first_mile"]
+    start = trips["start_minute"].to_numpy(float)[between]
+    arrival = start + legs["first_mile"]
     inside = (arrival >= horizon.start_minute) & (arrival < horizon.end_minute)
     counts["outside_horizon"] = int((~inside).sum())
-    order = np.flatnonzero(inside)[
-        np.argsort(table["start_minute"].to_numpy()[inside], kind="stable")
-    ]
-    table = table.iloc[order].reset_index(drop=True)
-    ports, arrival = ports[order], arrival[order]
+    order = np.flatnonzero(inside)[np.argsort(start[inside], kind="stable")]
+    row = np.flatnonzero(between)[order]  # the addressable trips, by start
+    table = trips.iloc[row].reset_index(drop=True)
     table.insert(0, "passenger_id", np.arange(len(table)))
+    table["origin_region"] = labels(network.region_ids, o_region[row])
+    table["destination_region"] = labels(network.region_ids, d_region[row])
+    table["corridor"] = labels([c.name for c in corridors], on[row])
+    table["origin_vertiport"] = labels(network.port_names, o_port[row])
+    table["destination_vertiport"] = labels(network.port_names, d_port[row])
+    for leg in ("first_mile", "flight", "last_mile", "uam"):
+        table[f"{leg}_minutes"] = legs[leg][order]
+    table["advantage_minutes"] = table["duration_minutes"].to_numpy(float) - legs["uam"][order]
+    ports = np.stack([o_port[row], d_port[row]], axis=1)
+    arrival = arrival[order]
     counts["addressable"] = len(table)
     if table.empty:
         raise DemandError(
@@ -245,15 +249,16 @@ def dispatch_captured(
     flight_id = new_id[result.flight]
     reason = np.where((result.reason == BOARDED) & (flight_id < 0), CLOSED, result.reason)
 
+    region = network.port_region_index
     on, back = corridor_of(
-        network.port_region[origin[kept]], network.port_region[destination[kept]], corridors
+        region[origin[kept]], region[destination[kept]], corridors, network.region_ids
     )
-    labels = np.array([c.directions for c in corridors]).reshape(-1, 2)
+    directions = np.array([c.directions for c in corridors]).reshape(-1, 2)
     flights = pd.DataFrame(
         {
             "flight_id": np.arange(kept.size),
             "corridor": np.array([c.name for c in corridors])[on],
-            "direction": labels[on, back],
+            "direction": directions[on, back],
             "origin_vertiport": network.port_names[origin[kept]],
             "destination_vertiport": network.port_names[destination[kept]],
             "dispatch_slot": result.flight_slot[kept],
