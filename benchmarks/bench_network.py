@@ -59,6 +59,9 @@ def run(repeats: int) -> list[Row]:
         name: median_seconds(lambda c=config: pipeline.run(c), max(1, repeats // 2))
         for name, config in runs.items()
     }
+    lean = median_seconds(
+        lambda: pipeline.run(runs["bay_area"], trip_tables=False), max(1, repeats // 2)
+    )
     section = "networks"
     return [
         Row(
@@ -88,6 +91,13 @@ def run(repeats: int) -> list[Row]:
             whole["bay_area"],
             "s",
             "5 policies, 2 modes, passengers; target <= 2 s",
+        ),
+        Row(
+            section,
+            "bay_area run without trip tables",
+            lean,
+            "s",
+            "as in a sweep: no passengers table, the same metrics",
         ),
         Row(
             section,
