@@ -11,6 +11,7 @@ from uamdac.config import DispatchConfig, NetworkConfig, SyntheticDemandConfig
 from uamdac.corridors import Corridor, Horizon
 from uamdac.demand import geography, synthetic
 from uamdac.demand.capture import select, uam_minutes
+from uamdac.demand.synthetic import as_text_order
 from uamdac.demand.trips import trip_ends
 from uamdac.network import load_network
 
@@ -95,13 +96,14 @@ def test_region_assignment_by_county_or_by_radius():
     lat = np.array([37.978, 37.335, 37.702, 36.6])  # Concord, San Jose, Dublin, Monterey
     lng = np.array([-122.031, -121.891, -121.936, -121.9])
     bgrp = pd.Series(["060133200001", "060855001001", "060014001001", pd.NA], dtype="string")
+    names = np.array([*NETWORK.region_ids, ""])  # index -1: in no region
     region, port, km = trip_ends(bgrp, lat, lng, SyntheticDemandConfig(), NETWORK)
-    assert list(region) == ["CC", "SV", "", ""]
+    assert list(names[region]) == ["CC", "SV", "", ""]
     assert NETWORK.port_names[port[0]] == "Concord" and km[0] < 0.1
     assert NETWORK.port_names[port[1]] == "Downtown San Jose" and port[3] == -1
     radius = SyntheticDemandConfig(assign="radius", radius_km=12)
     region, _, _ = trip_ends(bgrp, lat, lng, radius, NETWORK)
-    assert list(region) == ["CC", "SV", "CC", ""]  # Dublin (Alameda) is 9 km from San Ramon
+    assert list(names[region]) == ["CC", "SV", "CC", ""]  # Dublin (Alameda) is 9 km from San Ramon
 
 
 def generate(corridors, network=NETWORK, **dispatch):
@@ -133,3 +135,11 @@ def test_f_counts_the_flights_by_entry_slot():
     on_board = boarding[boarding["flight_id"] >= 0]
     assert on_board.groupby("flight_id").size().to_list() == flights["passengers"].to_list()
     assert set(boarding["spill_reason"]) <= {"", "wait", "closed"}
+
+
+def test_ids_sort_as_their_text_does():
+    numbers = np.array([0, 1, 2, 9, 10, 11, 19, 20, 100, 101, 110, 1000, 99, 5, 50, 500, 10])
+    padded, digits = as_text_order(numbers)
+    order = np.lexsort((digits, padded))
+    by_text = sorted(range(numbers.size), key=lambda i: (str(numbers[i]), i))
+    assert order.tolist() == by_text
