@@ -132,10 +132,13 @@ def run(
     backend: Backend | None = None,
     demand: AirspaceDemand | None = None,
     capacity: dict[str, int] | None = None,
+    trip_tables: bool = True,
 ) -> Tables:
     """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
     skips loading it (a sweep passes the demand it shares between runs); ``capacity``
-    replaces the run's terminal capacities (:func:`terminal_capacity`)."""
+    replaces the run's terminal capacities (:func:`terminal_capacity`); without
+    ``trip_tables`` the passengers table (a row per mode × policy × trip, most of a trip-level
+    run's time) is not built, and the passenger metrics are the same."""
     horizon, corridors = setup(config)
     if demand is None:
         demand = load_demand(config, horizon, corridors)
@@ -180,9 +183,11 @@ def run(
     if capacity:
         extra["terminals"] = terminal_table(schedule, corridors, capacity)
     if demand.itinerary is not None:
-        extra["passengers"], per_corridor, network_totals = passenger_outcomes(
-            demand.itinerary, schedule, horizon, config.dispatch
+        passengers, per_corridor, network_totals = passenger_outcomes(
+            demand.itinerary, schedule, horizon, config.dispatch, table=trip_tables
         )
+        if passengers is not None:
+            extra["passengers"] = passengers
         metrics = metrics.merge(per_corridor, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value
