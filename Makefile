@@ -50,4 +50,4 @@ docs: $(STAMP) ## the documentation site (Sphinx, offline, warnings as errors) i
 	@echo "docs: docs/_build/html/index.html"
 
 clean: ## remove outputs and caches (keeps .venv)
-	rm -rf outputs .pytest_cache .ruff_cache docs/_build
+	rm -rf outputs .pytest_cache .ruff_cache docs/_build build dist

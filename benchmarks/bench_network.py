@@ -27,7 +27,7 @@ DAY = Horizon(start_minute=240, slot_minutes=10, slots=120)
 
 def composed(*overrides: str):
     register_configs()
-    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "conf")):
+    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "uamdac" / "conf")):
         return typed_config(compose(config_name="config", overrides=list(overrides)))
 
 

@@ -19,7 +19,7 @@ from uamdac.model import HighsBackend
 from uamdac.policies import weights_of
 from uamdac.rolling import rolling
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = Path(__file__).resolve().parents[1] / "uamdac" / "conf"
 
 
 def run(repeats: int) -> list[Row]:

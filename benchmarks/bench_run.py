@@ -20,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def run(repeats: int) -> list[Row]:
     register_configs()
-    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "conf")):
+    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "uamdac" / "conf")):
         config = typed_config(compose(config_name="config"))
 
     def command() -> None:

@@ -33,7 +33,7 @@ from uamdac.pipeline import make_backend
 from uamdac.policies import weights_of
 from uamdac.solvers import solve_corridors, use_workers
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = Path(__file__).resolve().parents[1] / "uamdac" / "conf"
 
 
 def default_config() -> Config:

@@ -16,7 +16,7 @@ from uamdac.config import register_configs
 from uamdac.pipeline import run as run_day
 from uamdac.pipeline import write_tables
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = Path(__file__).resolve().parents[1] / "uamdac" / "conf"
 
 
 def run(repeats: int) -> list[Row]:

@@ -14,7 +14,7 @@ from uamdac.config import Config, register_configs
 from uamdac.corridors import Corridor
 
 ROOT = Path(__file__).resolve().parents[1]
-CONF = ROOT / "conf"
+CONF = ROOT / "uamdac" / "conf"
 
 register_configs()
 

@@ -94,7 +94,7 @@ def test_help_lists_groups_and_examples():
     for text in ("demand: profile, replica, series, synthetic", "dispatch: default", "corridor:",
                  "policy:", "solver: auto,", "forecast:", "Examples"):  # fmt: skip
         assert text in proc.stdout
-    sweeps = ", ".join(sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml")))
+    sweeps = ", ".join(sorted(p.stem for p in (ROOT / "uamdac" / "sweeps").glob("*.yaml")))
     assert f"sweep: {sweeps}\n" in proc.stdout
 
 

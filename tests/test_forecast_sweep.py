@@ -13,7 +13,9 @@ from uamdac.pipeline import run
 
 
 def test_the_sweep_file_asks_for_the_forecast_figure():
-    spec = yaml.safe_load((ROOT / "sweeps" / "forecast.yaml").read_text())["hydra"]["sweeper"]
+    spec = yaml.safe_load((ROOT / "uamdac" / "sweeps" / "forecast.yaml").read_text())["hydra"][
+        "sweeper"
+    ]
     assert spec["figures"]["extra"] == ["forecast_degradation"]
     assert set(spec["figures"]["extra"]) <= set(plots.EXTRA_FIGURES)
     assert set(spec["params"]) == {

@@ -15,7 +15,7 @@ from hydra_plugins.uamdac_sweeper import ranges
 from hydra_plugins.uamdac_sweeper.sweeper import expand_argument
 from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource, SweepsSearchPath
 
-SWEEPS = sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml"))
+SWEEPS = sorted(p.stem for p in (ROOT / "uamdac" / "sweeps").glob("*.yaml"))
 
 
 @pytest.mark.parametrize(

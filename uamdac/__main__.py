@@ -16,12 +16,8 @@ from uamdac.errors import SweepFailed
 
 register_configs()
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
-"""The primary config folder (an absolute path, so the ``uamdac`` console script, which Hydra
-sees as a module rather than a file, finds it too)."""
 
-
-@hydra.main(version_base="1.3", config_path=str(CONF), config_name="config")
+@hydra.main(version_base="1.3", config_path="conf", config_name="config")
 def main(cfg: DictConfig) -> str | None:
     hydra_cfg = HydraConfig.get()
     outdir = Path(hydra_cfg.runtime.output_dir)

@@ -67,7 +67,7 @@ class RunFailed(Exception):
 
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "conf/**/*.yaml", "sweeps/*.yaml")
+SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "uamdac/**/*.yaml", "uamdac/**/*.csv")
 
 
 @functools.cache

@@ -1,9 +1,10 @@
-"""A config source that shows the repository's ``sweeps/`` folder to Hydra as the group
-``sweep``, so ``python -m uamdac -m sweep=NAME`` loads ``sweeps/NAME.yaml`` in place.
+"""A config source that shows the package's ``uamdac/sweeps/`` folder to Hydra as the group
+``sweep``, so ``uamdac -m sweep=NAME`` loads ``uamdac/sweeps/NAME.yaml`` in place.
 
 :class:`SweepsSearchPath` puts ``uamdac-sweeps://sweeps`` on uamdac's search path (and on no
-other app's); a relative path is taken from the repository root (the folder holding ``uamdac/``
-and ``conf/``), so the sweeps are found from any working directory, as ``conf/`` is. It is a
+other app's); a relative path is taken from the installed ``uamdac`` package (which holds
+``conf/`` and ``sweeps/`` as package data), so the sweeps are found from any working directory
+and from an installed wheel, as ``conf/`` is. It is a
 search-path plugin rather than ``hydra.searchpath`` in ``config.yaml`` because ``--help`` lists
 the config groups from a repository built before the primary config is read, so a search path
 declared there reaches composition but not the help.
@@ -60,7 +61,7 @@ class SweepsConfigSource(ConfigSource):
         if not folder.is_absolute():
             import uamdac
 
-            folder = Path(uamdac.__file__).resolve().parents[1] / folder
+            folder = Path(uamdac.__file__).resolve().parent / folder
         self.folder = folder
 
     @staticmethod
@@ -107,12 +108,17 @@ class SweepsConfigSource(ConfigSource):
         return f"provider={self.provider}, path={self.scheme()}://{self.folder}"
 
 
-def _repository_root() -> Path | None:
-    """The folder holding the ``uamdac`` package, found without importing it."""
+def _package_dir() -> Path | None:
+    """The ``uamdac`` package's folder, found without importing it."""
     spec = importlib.util.find_spec("uamdac")
     if spec is None or spec.origin is None:
         return None
-    return Path(spec.origin).resolve().parents[1]
+    return Path(spec.origin).resolve().parent
+
+
+MAIN_MODULE = ("uamdac.conf", "uamdac/conf")
+"""How Hydra names the primary config source when the app runs as a module (the ``uamdac``
+console script): ``pkg://uamdac.conf``."""
 
 
 class SweepsSearchPath(SearchPathPlugin):
@@ -120,12 +126,17 @@ class SweepsSearchPath(SearchPathPlugin):
     config source); other Hydra apps in the same environment are left alone."""
 
     def manipulate_search_path(self, search_path: ConfigSearchPath) -> None:
-        root = _repository_root()
-        if root is None:
+        package = _package_dir()
+        if package is None:
             return
-        conf = root / "conf"
+        conf = package / "conf"
         for element in search_path.get_path():
             path = element.path.removeprefix("file://")
-            if element.provider == "main" and "://" not in path and Path(path).resolve() == conf:
+            ours = (
+                path.removeprefix("pkg://") in MAIN_MODULE
+                if path.startswith("pkg://")
+                else "://" not in path and Path(path).resolve() == conf
+            )
+            if element.provider == "main" and ours:
                 search_path.append(provider="uamdac", path=f"{SCHEME}://sweeps")
                 return

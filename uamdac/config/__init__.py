@@ -1,7 +1,7 @@
 """Structured configs: one frozen-by-validation dataclass per Hydra config group, one module
 per group (``uamdac/config/<group>.py``).
 
-The dataclasses are the single source of every default (YAML under ``conf/`` only composes
+The dataclasses are the single source of every default (YAML under ``uamdac/conf/`` only composes
 them or states deltas). Hydra type-checks overrides against them at start-up, so a typo or a
 wrong type fails before any work; :func:`load_config` then converts the composed config into
 these objects and :meth:`Config.validate` checks the ranges that a type cannot express, with

@@ -11,9 +11,9 @@ defaults:
   - solver: auto
   - evaluate: default
   - _self_
-  - sweep: null                      # sweep=NAME loads sweeps/NAME.yaml (a declared sweep)
+  - sweep: null                      # sweep=NAME loads uamdac/sweeps/NAME.yaml (a declared sweep)
   # Multiruns: colon ranges, all jobs run, one results.parquet (hydra_plugins/uamdac_sweeper),
-  # two joblib jobs at a time (conf/hydra/launcher/two_cores.yaml). The launcher is chosen
+  # two joblib jobs at a time (uamdac/conf/hydra/launcher/two_cores.yaml). The launcher is chosen
   # here because Hydra ignores a launcher override inside a sweep file for multirun;
   # hydra/launcher=slurm on the command line picks the cluster.
   - override hydra/sweeper: uamdac
@@ -59,7 +59,7 @@ hydra:
         python -m uamdac evaluate.mode=flush_enforced       # print what is really deliverable
         python -m uamdac --cfg job                          # print the resolved config
         python -m uamdac -m corridor.lanes=2,4,6 policy.c_s=0:1:0.25  # a sweep (2 workers)
-        python -m uamdac -m sweep=NAME                      # a declared sweep, sweeps/NAME.yaml
+        python -m uamdac -m sweep=NAME                      # a declared sweep, uamdac/sweeps/NAME.yaml
         python -m uamdac.plots outputs/multirun/<date>/<time>   # redraw a sweep's figures
       Keys and their meaning: README.md, section "Configuration".
     template: |

@@ -1,0 +1,1 @@
+"""uamdac's Hydra configs (package data: the primary config and its groups)."""
