@@ -23,7 +23,7 @@ def test_the_api_reference_lists_every_module():
     for path in (ROOT / "uamdac").rglob("*.py"):
         module = ".".join(path.relative_to(ROOT).with_suffix("").parts)
         module = module.removesuffix(".__init__")
-        if module not in ("uamdac", "uamdac.__main__"):
+        if module not in ("uamdac", "uamdac.__main__", "uamdac.conf"):  # conf: YAML data
             assert module in listed, f"{module}: add it to docs/api.rst"
 
 
