@@ -11,8 +11,9 @@ defaults:
   - evaluate: default
   - _self_
   - sweep: null                      # sweep=NAME loads sweeps/NAME.yaml (a declared sweep)
-  # Multiruns: colon ranges, all jobs run, one results.parquet (hydra_plugins/uamdac_sweeper),
-  # two joblib jobs at a time (conf/hydra/launcher/two_cores.yaml). The launcher is chosen
+  # Multiruns: colon ranges, batched runs, all of them run, one results.parquet
+  # (hydra_plugins/uamdac_sweeper, uamdac/sweep/), two joblib workers
+  # (conf/hydra/launcher/two_cores.yaml). The launcher is chosen
   # here because Hydra ignores a launcher override inside a sweep file for multirun;
   # hydra/launcher=slurm on the command line picks the cluster.
   - override hydra/sweeper: uamdac
@@ -24,9 +25,6 @@ hydra:
   sweep:
     dir: outputs/multirun/${now:%Y-%m-%d}/${now:%H-%M-%S}
     subdir: ${hydra.job.num}
-  callbacks:
-    progress:
-      _target_: uamdac.sweep.Progress
   job:
     name: uamdac                     # each run's log is <run folder>/uamdac.log
   job_logging:
@@ -58,6 +56,7 @@ hydra:
         python -m uamdac --cfg job                          # print the resolved config
         python -m uamdac -m corridor.lanes=2,4,6 policy.c_s=0:1:0.25  # a sweep (2 workers)
         python -m uamdac -m sweep=NAME                      # a declared sweep, sweeps/NAME.yaml
+        python -m uamdac -m sweep=replicates --quiet        # 10 seeds x lanes: summary.parquet
         python -m uamdac.plots outputs/multirun/<date>/<time>   # redraw a sweep's figures
       Keys and their meaning: README.md, section "Configuration".
     template: |

@@ -1,4 +1,5 @@
-"""The colon range: exact values and types, every error, and the sweep files that use it."""
+"""The colon range: exact values and types, every error, ranges inside lists and on the command
+line, the sweep files that use it, the grid guard and the batches of runs."""
 
 from __future__ import annotations
 
@@ -9,11 +10,11 @@ from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
 from hydra._internal.config_search_path_impl import ConfigSearchPathImpl
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.errors import ConfigCompositionException, HydraException
+from hydra.errors import ConfigCompositionException
 
-from hydra_plugins.uamdac_sweeper import ranges
-from hydra_plugins.uamdac_sweeper.sweeper import expand_argument
 from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource, SweepsSearchPath
+from uamdac.sweep import grid, ranges
+from uamdac.sweep.grid import GridError
 
 SWEEPS = sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml"))
 
@@ -46,14 +47,17 @@ def primary():
 
 
 def expand(text: str, cfg) -> str:
+    """One argument as the sweeper expands it, written back as one comma list."""
     (override,) = OverridesParser.create().parse_overrides([text])
-    return expand_argument(text, override, cfg)
+    texts = grid.dimension(override, cfg)
+    return texts[0].split("=", 1)[0] + "=" + ",".join(t.split("=", 1)[1] for t in texts)
 
 
 def swept_values(text: str, cfg) -> list:
-    """The typed values Hydra hands the jobs for one expanded argument."""
-    (override,) = OverridesParser.create().parse_overrides([expand(text, cfg)])
-    return list(override.sweep_iterator()) if override.is_sweep_override() else [override.value()]
+    """The typed values Hydra hands the runs for one argument: each run's ``key=value``."""
+    (override,) = OverridesParser.create().parse_overrides([text])
+    runs = OverridesParser.create().parse_overrides(grid.dimension(override, cfg))
+    return [o.value() for o in runs]
 
 
 def test_integer_keys_get_integers_and_float_keys_exact_floats(primary):
@@ -68,10 +72,25 @@ def test_integer_keys_get_integers_and_float_keys_exact_floats(primary):
 
 
 def test_other_values_and_sweep_syntax_pass_through(primary):
-    for text in ("corridor.lanes=2,4", "corridor.lanes=range(2,5)", "policy.c_s=choice(0,1)",
-                 "policy.c_s=0.5", "horizon.start=05:00", "policy.names=[dynamic]",
-                 "demand.seed=glob(*)"):  # fmt: skip
+    for text in ("corridor.lanes=2,4", "policy.c_s=0.5", "horizon.start=05:00",
+                 "policy.names=[dynamic]"):  # fmt: skip
         assert expand(text, primary) == text
+    assert swept_values("corridor.lanes=range(2,5)", primary) == [2, 3, 4]
+    assert swept_values("policy.c_s=choice(0,1)", primary) == [0, 1]
+    assert swept_values("horizon.start=05:00,06:30", primary) == ["05:00", "06:30"]
+
+
+def test_a_range_inside_a_comma_list_expands_in_place(primary):
+    assert swept_values("corridor.lanes=1:3,7", primary) == [1, 2, 3, 7]
+    assert swept_values("policy.c_s=0,0.1:0.3", primary) == [0, 0.1, 0.2, 0.3]
+    # the command line hands a lone range to the sweeper as a one-value sweep
+    parser = OverridesParser.create()
+    deferred = grid.defer_range("demand.pc=0.1:0.3", parser)
+    assert deferred == "demand.pc=choice(0.1:0.3)"
+    assert swept_values(deferred, primary) == [0.1, 0.2, 0.3]
+    assert swept_values(grid.defer_range("horizon.start=05:00", parser), primary) == ["05:00"]
+    for text in ("corridor.lanes=2,4", "hydra.sweep.dir=a:b", "policy.names=[a:b]", "-m"):
+        assert grid.defer_range(text, parser) == text
 
 
 @pytest.mark.parametrize(
@@ -94,17 +113,26 @@ def test_other_values_and_sweep_syntax_pass_through(primary):
     ],
 )  # fmt: skip
 def test_malformed_ranges_are_one_line_errors_naming_the_key(primary, text, message):
-    with pytest.raises(HydraException, match=message) as err:
+    with pytest.raises(GridError, match=message) as err:
         expand(text, primary)
     assert "\n" not in str(err.value)
 
 
-def test_a_single_run_still_rejects_a_range_and_keeps_clock_times():
+def test_a_single_run_rejects_a_range_saying_to_add_dash_m_and_keeps_clock_times():
+    import uamdac.api
+    from uamdac.errors import ConfigError
+
     with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
         with pytest.raises(ConfigCompositionException):
             compose(config_name="config", overrides=["corridor.lanes=2:4"])
         cfg = compose(config_name="config", overrides=["horizon.start=05:00"])
     assert cfg.horizon.start == "05:00"
+    with pytest.raises(ConfigError) as err:
+        uamdac.api.compose(["demand.pc=0.1:0.3"])
+    assert str(err.value) == (
+        "demand.pc=0.1:0.3: a colon range sweeps several runs; add -m "
+        "(python -m uamdac -m demand.pc=0.1:0.3 ...)"
+    )
 
 
 def test_sweep_files_keep_unquoted_ranges_as_ranges(tmp_path):
@@ -159,8 +187,35 @@ def test_the_declared_sweeps_are_the_papers():
     assert flush == {"corridor.tau": "0:4"}
 
 
-def test_a_resumed_batch_launches_runs_of_consecutive_job_numbers():
-    from hydra_plugins.uamdac_sweeper.sweeper import runs_of
+def test_a_grid_over_the_limit_is_refused_with_its_count_without_enumerating_it(primary):
+    parser = OverridesParser.create()
+    overrides = parser.parse_overrides(
+        ["demand.seed=1:1000", "policy.c_s=0:99", "corridor.lanes=1:1000"]
+    )
+    with pytest.raises(GridError) as err:
+        grid.build(overrides, primary, max_runs=10_000)
+    assert str(err.value).startswith(
+        "the grid has 100,000,000 runs (1000 demand.seed × 100 policy.c_s × 1000 "
+        "corridor.lanes), more than hydra.sweeper.max_runs=10,000"
+    )
+    small = grid.build(parser.parse_overrides(["corridor.lanes=2,4", "demand.pc=0.1:0.3",
+                                               "policy.names=[dynamic]"]), primary, 10_000)  # fmt: skip
+    assert small.size == 6 and small.swept == ["corridor.lanes", "demand.pc"]
+    assert next(small.points()) == ["corridor.lanes=2", "demand.pc=0.1", "policy.names=[dynamic]"]
 
-    assert runs_of([0, 1, 2, 5, 6, 9]) == [(0, 2), (5, 6), (9, 9)]
-    assert runs_of([]) == []
+
+def test_batches_keep_runs_that_share_demand_together():
+    # 5 lane counts x 8 capture rates: demand depends on p_c only
+    runs = [(n, [f"corridor.lanes={lanes}", f"demand.pc={pc}"])
+            for n, (pc, lanes) in enumerate((pc, lanes) for pc in range(8)
+                                            for lanes in range(5))]  # fmt: skip
+    jobs = grid.batches(runs, workers=2, runs_per_job=None)
+    assert len(jobs) == 4 and sorted(n for job in jobs for n, _ in job) == list(range(40))
+    for job in jobs:
+        assert len(job) == 10 and len({grid.demand_group(o) for _, o in job}) == 2
+    # one demand for every run: split so that both workers have work
+    same = [(n, [f"corridor.lanes={n}"]) for n in range(4)]
+    assert [[n for n, _ in job] for job in grid.batches(same, 2, None)] == [[0, 1], [2, 3]]
+    assert [len(job) for job in grid.batches(runs, 2, runs_per_job=3)] == [3, 2] * 8
+    assert grid.demand_group(["corridor=pair", "corridor.lanes=2", "dispatch.cap=3"]) == (
+        "corridor=pair", "dispatch.cap=3")  # fmt: skip

@@ -1,4 +1,5 @@
-"""``python -m uamdac``: the thin Hydra entry point; the work is in :func:`uamdac.app.execute`."""
+"""``python -m uamdac``: the thin Hydra entry point; the work is in :func:`uamdac.app.execute`
+(a single run) and :func:`uamdac.sweep.job.run_job` (a job of a sweep)."""
 
 import os
 import sys
@@ -12,31 +13,50 @@ from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import register_configs
-from uamdac.errors import SweepFailed
+from uamdac.errors import SweepFailed, UamdacError
 
 register_configs()
 
+EXIT_INTERRUPTED = 130
+FLAGS = {"--quiet": "hydra.sweeper.quiet=true", "--verbose": "hydra.sweeper.verbose=true"}
+"""uamdac's own command-line flags, as the sweeper settings they stand for."""
+
 
 @hydra.main(version_base="1.3", config_path="../conf", config_name="config")
-def main(cfg: DictConfig) -> str | None:
+def main(cfg: DictConfig) -> object:
     hydra_cfg = HydraConfig.get()
-    outdir = Path(hydra_cfg.runtime.output_dir)
     if hydra_cfg.mode == RunMode.MULTIRUN:
-        from uamdac.sweep import run_job
+        from uamdac.sweep.job import run_job
 
-        return run_job(cfg, outdir, Path(hydra_cfg.sweep.dir), list(hydra_cfg.overrides.task))
+        return run_job(cfg, hydra_cfg)
     from uamdac.app import execute
 
-    code = execute(cfg, outdir)
+    code = execute(cfg, Path(hydra_cfg.runtime.output_dir))
     if code:
         sys.exit(code)
     return None
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """The command line as Hydra gets it: :data:`FLAGS` as settings, and in a multirun each
+    colon range handed to the sweeper (:func:`uamdac.sweep.grid.defer_range`)."""
+    argv = [FLAGS.get(a, a) for a in argv]
+    if not any(a in ("-m", "--multirun") or a.startswith("sweep=") for a in argv):
+        return argv
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from uamdac.sweep.grid import defer_range
+
+    parser = OverridesParser.create()
+    return [defer_range(a, parser) for a in argv]
 
 
 def cli() -> None:
     """Run :func:`main`, turning Hydra's multi-line composition errors (a typo, a wrong type,
     an unknown option) into one line naming the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own
     report with its stack trace."""
+    typed = sys.argv[1:]
+    sys.argv[1:] = prepare(typed)
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         main()
         return
@@ -44,13 +64,26 @@ def cli() -> None:
     try:
         main()
     except (HydraException, OmegaConfBaseException) as exc:
-        from uamdac.app import EXIT_BAD_INPUT, one_line
+        from uamdac.app import EXIT_BAD_INPUT, error_key, one_line
+        from uamdac.sweep.grid import range_in_single_run
 
-        print(f"uamdac: error: {one_line(exc)}", file=sys.stderr)
+        line = range_in_single_run(typed, error_key(exc)) or one_line(exc)
+        print(f"uamdac: error: {line}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     except SweepFailed as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         sys.exit(1)
+    except KeyboardInterrupt:
+        print("uamdac: interrupted", file=sys.stderr)
+        sys.exit(EXIT_INTERRUPTED)
+    except UamdacError as exc:  # a sweep that cannot start, or one interrupted
+        from hydra_plugins.uamdac_sweeper.sweeper import SweepInterrupted
+
+        if isinstance(exc, SweepInterrupted):
+            print(f"uamdac: {exc}", file=sys.stderr)
+            sys.exit(EXIT_INTERRUPTED)
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        sys.exit(2)
 
 
 if __name__ == "__main__":

@@ -26,6 +26,12 @@ log = logging.getLogger(__name__)
 EXIT_BAD_INPUT = 2
 
 
+def error_key(exc: BaseException) -> str | None:
+    """The config key a Hydra or OmegaConf error names, if any."""
+    cause = exc.__cause__ if isinstance(exc.__cause__, OmegaConfBaseException) else None
+    return getattr(cause or exc, "full_key", None) or None
+
+
 def one_line(exc: BaseException) -> str:
     """One line for a Hydra or OmegaConf error: the key, the reason, and what the user typed."""
     cause = exc.__cause__ if isinstance(exc.__cause__, OmegaConfBaseException) else None
@@ -55,9 +61,10 @@ def typed_config(cfg: DictConfig | Config) -> Config:
 
 
 def produce(
-    config: Config, outdir: Path, sweep: bool, demand: AirspaceDemand | None = None
+    config: Config, outdir: Path | None, sweep: bool, demand: AirspaceDemand | None = None
 ) -> tuple[Tables, list[Path]]:
-    """Run ``config`` and write its tables (and figures) into ``outdir``. Figures and the
+    """Run ``config`` and write its tables (and figures) into ``outdir`` (nothing when it is
+    ``None``). The command line, a sweep's runs and :func:`uamdac.run` all end here. Figures and the
     trip-level tables default to on for a single run and off in a ``sweep``, and a null
     ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
@@ -66,6 +73,8 @@ def produce(
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
     tables = run(config, demand=demand)
+    if outdir is None:
+        return tables, []
     written = write_tables(tables, outdir, trip_tables=trips)
     if figures:
         from uamdac import plots

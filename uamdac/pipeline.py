@@ -7,7 +7,6 @@ writes them atomically, so a run that fails leaves no partial table behind.
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,7 +15,14 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from uamdac.config import EVALUATION_MODES, AutoConfig, Config, DpConfig, HighsConfig
+from uamdac.config import (
+    EVALUATION_MODES,
+    AutoConfig,
+    Config,
+    DpConfig,
+    HighsConfig,
+    config_columns,
+)
 from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
@@ -69,29 +75,6 @@ def make_backend(solver: Any) -> Backend:
     if isinstance(solver, HighsConfig):
         return HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads)
     raise TypeError(f"no backend for solver config {type(solver).__name__}")
-
-
-def config_columns(config: Config) -> dict[str, Any]:
-    """Every scalar config value as ``group.key`` -> value (the columns a sweep pivots on)."""
-    flat: dict[str, Any] = {
-        "demand.source": type(config.demand).source,
-        "forecast.name": type(config.forecast).name,
-        "solver.name": type(config.solver).name,
-    }
-
-    def walk(prefix: str, node: Any) -> None:
-        for f in dataclasses.fields(node):
-            value = getattr(node, f.name)
-            key = f"{prefix}.{f.name}"
-            if dataclasses.is_dataclass(value):
-                walk(key, value)
-            elif isinstance(value, bool | int | float | str):
-                flat[key] = value
-
-    for group in ("demand", "dispatch", "corridor", "policy", "forecast", "solver", "evaluate",
-                  "horizon"):  # fmt: skip
-        walk(group, getattr(config, group))
-    return flat
 
 
 def run(

@@ -25,7 +25,8 @@ import seaborn as sns
 from matplotlib.ticker import MaxNLocator
 
 from uamdac.errors import UamdacError
-from uamdac.sweep import RESULTS, SENSITIVITY_METRICS, metric_columns, sweep_frame
+from uamdac.replicates import t975
+from uamdac.results import RESULTS
 
 if TYPE_CHECKING:  # the sweep figures and their CLI never load the solver stack
     from uamdac.pipeline import Tables
@@ -284,6 +285,80 @@ def forecast_degradation(
 
 # --------------------------------------------------------------------------- sweeps
 
+THROUGHPUT = ("passengers_served", "served")
+"""The throughput column of the sensitivity figures: served passengers (the paper's Fig. 8),
+or served aircraft when the demand has no passengers (``demand=profile`` or ``series``)."""
+SENSITIVITY_METRICS = ("throughput", "shortfall", "mean_utilization", "waste")
+"""The paper's four panels (Fig. 8): throughput, shortfall, mean utilization, waste."""
+
+
+def metric_columns(results: pd.DataFrame, metrics: Sequence[str]) -> list[str]:
+    """``metrics`` with ``throughput`` resolved to the first :data:`THROUGHPUT` column that the
+    table holds with values."""
+    present = [c for c in THROUGHPUT if c in results.columns and results[c].notna().any()]
+    return [
+        (present[0] if present else THROUGHPUT[-1]) if m == "throughput" else m for m in metrics
+    ]
+
+
+def sweep_frame(
+    results: pd.DataFrame,
+    x: str,
+    y: str | None,
+    metrics: Sequence[str],
+    policy: str | None,
+    where: dict[str, str] | None = None,
+) -> pd.DataFrame:
+    """The values a sweep figure draws: one row per (x, y) with each metric.
+
+    Rows are the finished runs of ``policy`` (every policy when ``y`` is ``policy``) that
+    match ``where``; a run's corridors are summed (means and rates averaged), and runs that
+    share (x, y) — e.g. several seeds — are averaged, with their 95 % confidence interval in
+    ``<metric>_ci_low`` and ``<metric>_ci_high`` (Student's t; NaN where a point has one run)
+    and the run count in ``n``. Raises :class:`UamdacError` naming the
+    column when the rows are ambiguous (a column other than corridor still varies)."""
+    from uamdac.errors import ConfigError
+
+    rows = results[results["status"] != "failed"]
+    if "mode" in rows.columns and "mode" not in (where or {}):
+        # both evaluation modes sit side by side; draw the one the runs printed
+        shown = rows["evaluate.mode"].iloc[0] if "evaluate.mode" in rows else "as_scheduled"
+        where = {**(where or {}), "mode": shown}
+    for key in [x, *([y] if y else []), *metrics]:
+        if key not in rows.columns:
+            raise ConfigError(f"{key}: not a column of {RESULTS}")
+    for key, value in (where or {}).items():
+        if key not in rows.columns:
+            raise ConfigError(f"{key}: not a column of {RESULTS}")
+        rows = rows[rows[key].astype(str) == str(value)]
+    if policy is not None and y != "policy":
+        rows = rows[rows["policy"] == policy]
+    if rows.empty:
+        raise ConfigError(f"no finished rows for policy={policy} where={where or {}}")
+    keys = ["run", *(["policy"] if y == "policy" else []), "corridor"]
+    repeated = rows[rows.duplicated(keys, keep=False)]
+    if not repeated.empty:
+        varying = [c for c in repeated.columns if repeated.groupby(keys)[c].nunique().max() > 1]
+        varying.sort(key=lambda c: pd.api.types.is_numeric_dtype(rows[c]))  # labels first
+        raise ConfigError(
+            f"several rows per run and corridor differ in {', '.join(varying[:3])}: choose one "
+            f"with --where {varying[0]}=VALUE"
+        )
+    group = [x, *([y] if y else [])]
+    how = {m: ("mean" if m.startswith("mean_") or m.endswith("_rate") else "sum") for m in metrics}
+    per_run = rows.groupby([*dict.fromkeys(["run", *group])], sort=True).agg(how)
+    points = per_run.groupby(group, sort=True)[list(metrics)]
+    frame = points.mean()
+    n = points.count().max(axis=1)
+    factor = (n.map(lambda k: t975(k - 1)) / np.sqrt(n)).to_numpy(dtype=float)[:, None]
+    half = points.std() * factor
+    for metric in metrics:
+        frame[f"{metric}_ci_low"] = frame[metric] - half[metric]
+        frame[f"{metric}_ci_high"] = frame[metric] + half[metric]
+    frame["n"] = n
+    return frame.reset_index()
+
+
 LABELS = {
     "corridor.lanes": "lanes L",
     "corridor.tau": "flush time τ (slots)",
@@ -368,8 +443,14 @@ def sweep_lines(
     for ax, metric in zip(axes.flat, metrics, strict=False):
         for colour, (value, part) in zip(palette, groups, strict=True):
             part = part.sort_values(x)
-            ax.plot(part[x].map(position), _shown(part, metric), marker="o", ms=4, lw=1.6,
+            at = part[x].map(position)
+            ax.plot(at, _shown(part, metric), marker="o", ms=4, lw=1.6,
                     color=colour, label=_tick(value) if y else None)  # fmt: skip
+            low = f"{metric}_ci_low"
+            if low in part and part[low].notna().any():  # replicates: their 95 % interval
+                scale = 100 if metric in PERCENT else 1
+                ax.fill_between(at, scale * part[low], scale * part[f"{metric}_ci_high"],
+                                color=colour, alpha=0.18, lw=0)  # fmt: skip
         ax.set_xticks([position[v] for v in xs], [_tick(v) for v in xs])
         ax.set_xlabel(label(x) + (" (evenly spaced)" if even else ""))
         shown = _shown(frame, metric).dropna()
@@ -442,7 +523,7 @@ def write_sweep_figures(
     who = "Every policy" if y == "policy" else TITLES.get(policy, policy)
     over = label(x) + (f" × {label(y)}" if y and y != "policy" else "")
     points = finished.groupby([x, y] if y else [x])["run"].nunique().max()
-    mean = f", mean of {points} runs per point" if points > 1 else ""
+    mean = f", mean and 95 % CI of {points} runs per point" if points > 1 else ""
     filters = "".join(f", {k}={v}" for k, v in (where or {}).items())
     written = [
         sweep_lines(

@@ -349,7 +349,7 @@ def lanes_section(sweep_dir: Path, figures: Path) -> list[str]:
 
 def sensitivity_section(sweep_dir: Path, figures: Path) -> list[str]:
     from uamdac import plots
-    from uamdac.sweep import sweep_frame
+    from uamdac.plots import sweep_frame
 
     results = paper_rows(sweep_dir / "results.parquet")
     metrics = [

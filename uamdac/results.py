@@ -14,6 +14,11 @@ import numpy as np
 if TYPE_CHECKING:
     from uamdac.corridors import Corridor
 
+RESULTS = "results.parquet"
+"""A sweep's one table of every run (in its folder)."""
+SUMMARY = "summary.parquet"
+"""A sweep's replication summary: mean, std, n and 95 % interval over the replicate keys."""
+
 
 @dataclass(frozen=True)
 class Weights:

@@ -1,48 +1,43 @@
-"""``hydra/sweeper=uamdac``: Hydra's basic sweeper plus the colon range, failure isolation and
-one results table per sweep.
+"""``hydra/sweeper=uamdac``: the sweep engine's Hydra Sweeper, on Hydra's public plugin
+interfaces only (``hydra.plugins.sweeper.Sweeper``, the configured Launcher, the override
+parser and the config loader).
 
-The sweeper expands every ``key=start:stop[:step]`` (on the command line or in
-``hydra.sweeper.params``) into Hydra's own comma list before the basic sweeper's cartesian
-product, so ``multirun.yaml`` keeps what the user typed and every other Hydra sweep syntax
-(comma lists, ``range()``, ``choice()``, ``glob()``) works unchanged. A malformed range is one
-:class:`~hydra.errors.HydraException` line before any job starts.
+It expands colon ranges wherever they appear (:mod:`uamdac.sweep.grid`), refuses a grid over
+``max_runs`` before anything launches, claims the sweep folder (:mod:`uamdac.sweep.folders`),
+skips runs already complete, packs the rest into a few jobs that share demand
+(:func:`uamdac.sweep.grid.batches`) and hands those to the launcher (joblib, submitit, …),
+shows done/total with an ETA while they run, and then gathers ``results.parquet`` (failed runs
+included), ``summary.parquet`` over replicate keys, and the sweep figures
+(:mod:`uamdac.sweep.gather`). Unlike Hydra's basic sweeper it never stops at a failed run.
 
-Unlike the basic sweeper it does not stop at the first failed job: every job runs, and
-:func:`uamdac.sweep.finish` then gathers ``results.parquet`` (failed runs included, as rows
-with ``status=failed``), draws the sweep figures and reports the failures.
-
-Why :func:`_defer_ranges` exists: Hydra applies every override that is not a sweep to the
-typed primary config *before* it creates any sweeper, so ``corridor.lanes=2:10`` would fail
-there as "could not be converted to Integer". Hydra has no hook for new sweep syntax, so this
-module wraps the one function that applies overrides: while *this* sweeper is selected and the
-run is a multirun, a colon value on a numeric key is left for the sweeper, exactly as Hydra
-leaves ``corridor.lanes=2,4`` alone. Every other override, app, sweeper and run mode is
-untouched (``horizon.start=05:00`` on a string key stays a clock time).
+Hydra imports this module in every process it starts, so it imports nothing heavy.
 """
 
-import functools
+import copy
 import logging
-from collections.abc import Sequence
+import os
+import time
 from dataclasses import dataclass, field
-from enum import Enum
 from pathlib import Path
 from typing import Any
 
-from hydra._internal.config_loader_impl import ConfigLoaderImpl
-from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
 from hydra.core.config_store import ConfigStore
 from hydra.core.override_parser.overrides_parser import OverridesParser
-from hydra.core.override_parser.types import Override, ValueType
-from hydra.errors import HydraException
-from omegaconf import DictConfig, OmegaConf
-from omegaconf import nodes as omegaconf_nodes
-from omegaconf._impl import select_node
+from hydra.core.plugins import Plugins
+from hydra.plugins.sweeper import Sweeper
+from hydra.types import HydraContext, TaskFunction
+from omegaconf import DictConfig, OmegaConf, open_dict, read_write
 
-from hydra_plugins.uamdac_sweeper import ranges
-
-log = logging.getLogger(__name__)
+from uamdac.errors import UamdacError
+from uamdac.sweep import JOBS, grid
 
 TARGET = "hydra_plugins.uamdac_sweeper.sweeper.UamdacSweeper"
+LAUNCHER_LOGGERS = ("hydra_plugins.hydra_joblib_launcher", "hydra_plugins.hydra_submitit_launcher")
+"""Loggers that list every launched job's overrides (shown with ``verbose``)."""
+
+
+class SweepInterrupted(UamdacError):
+    """Ctrl-C on a sweep; the message says how far it got and how to resume."""
 
 
 @dataclass
@@ -69,11 +64,25 @@ class FiguresConf:
 @dataclass
 class UamdacSweeperConf:
     _target_: str = TARGET
-    max_batch_size: int | None = None
     params: dict[str, str] | None = None
     """``key: value`` sweeps declared in a config (a sweep file); the command line adds to
     them and wins on the same key."""
     figures: FiguresConf = field(default_factory=FiguresConf)
+    max_runs: int = 10_000
+    """A grid with more runs is refused before anything launches (a mistyped step)."""
+    runs_per_job: int | None = None
+    """Runs handed to one launched job, run one after another in its process; ``null``: about
+    two jobs per worker (``hydra.launcher.n_jobs``), runs that share demand together."""
+    resume: bool = False
+    """Run into a ``hydra.sweep.dir`` that holds a different grid, keeping the runs whose
+    overrides match (a folder holding the same grid is always resumed)."""
+    replicate: list[str] | None = None
+    """Swept keys averaged into ``summary.parquet`` (mean, std, n, 95 % CI); ``null``: every
+    swept seed (a key named ``seed``)."""
+    quiet: bool = False
+    """Print nothing but errors (``--quiet``)."""
+    verbose: bool = False
+    """List every run's overrides as it launches, and the launcher's own lines (``--verbose``)."""
 
 
 ConfigStore.instance().store(
@@ -81,194 +90,150 @@ ConfigStore.instance().store(
 )
 
 
-class KeyKind(Enum):
-    INT = "int"
-    FLOAT = "float"
-    STRING = "string"
-    ABSENT = "absent"
-    OTHER = "other"
+def _quote(text: str) -> str:
+    """``text`` as one quoted override value."""
+    return "'" + text.replace("\\", "\\\\").replace("'", "\\'") + "'"
 
 
-def key_kind(cfg: DictConfig, key: str) -> tuple[KeyKind, str]:
-    """What a config key holds (for the range rules) and a word for it in error messages."""
-    node = select_node(cfg, key, throw_on_missing=False)
-    if node is None:
-        return KeyKind.ABSENT, "absent"
-    if isinstance(node, omegaconf_nodes.IntegerNode):
-        return KeyKind.INT, "int"
-    if isinstance(node, omegaconf_nodes.FloatNode):
-        return KeyKind.FLOAT, "float"
-    if isinstance(node, omegaconf_nodes.StringNode | omegaconf_nodes.PathNode):
-        return KeyKind.STRING, "str"
-    if isinstance(node, omegaconf_nodes.AnyNode):
-        value = node._value()
-        if isinstance(value, bool):
-            return KeyKind.OTHER, "bool"
-        if isinstance(value, int):
-            return KeyKind.INT, "int"
-        if isinstance(value, float):
-            return KeyKind.FLOAT, "float"
-        if isinstance(value, str):
-            return KeyKind.STRING, "str"
-        return KeyKind.OTHER, type(value).__name__
-    if isinstance(node, omegaconf_nodes.BooleanNode):
-        return KeyKind.OTHER, "bool"
-    return KeyKind.OTHER, type(node).__name__.removesuffix("Config").lower() or "node"
-
-
-def is_range_for(kind: KeyKind, value: Any) -> bool:
-    """Whether ``value`` is a colon range the sweeper must expand (or reject) on this key."""
-    if not isinstance(value, str):
-        return False
-    if kind in (KeyKind.INT, KeyKind.FLOAT):
-        return ":" in value
-    return kind is KeyKind.OTHER and ranges.looks_like_range(value)
-
-
-def expand_argument(text: str, override: Override, cfg: DictConfig) -> str:
-    """``key=start:stop[:step]`` → ``key=v1,v2,...`` (Hydra's comma list); anything else as is.
-
-    Raises a one-line :class:`HydraException` naming the key for a malformed range or a range
-    on a key that is not numeric."""
-    if override.value_type is not ValueType.ELEMENT or override.is_delete():
-        return text
-    key = override.key_or_group
-    kind, word = key_kind(cfg, key)
-    value = override.value()
-    if not is_range_for(kind, value):
-        return text
-    if kind is KeyKind.OTHER:
-        raise HydraException(f"{key}: a range needs a numeric key; this one is {word} ({text})")
-    try:
-        values = ranges.expand(value, integer=kind is KeyKind.INT)
-    except ranges.RangeError as exc:
-        raise HydraException(f"{key}: {exc}") from None
-    left = text.split("=", 1)[0]
-    return f"{left}={','.join(ranges.fmt(v) for v in values)}"
-
-
-def _mode(overrides: list[Override], cfg: DictConfig) -> str:
-    for override in reversed(overrides):
-        if override.key_or_group == "hydra.mode":
-            return str(override.value())
-    mode = OmegaConf.select(cfg, "hydra.mode")
-    return str(getattr(mode, "name", mode))
-
-
-def _defer_ranges(apply: Any) -> Any:
-    """Wrap ``ConfigLoaderImpl._apply_overrides_to_config`` (see the module docstring)."""
-
-    @functools.wraps(apply)
-    def wrapper(overrides: list[Override], cfg: DictConfig) -> None:
-        if OmegaConf.select(cfg, "hydra.sweeper._target_") == TARGET and (
-            _mode(overrides, cfg) == "MULTIRUN"
-        ):
-            overrides = [
-                o
-                for o in overrides
-                if o.is_delete() or not is_range_for(key_kind(cfg, o.key_or_group)[0], o.value())
-            ]
-        apply(overrides, cfg)
-
-    wrapper.uamdac_defers_ranges = True
-    return wrapper
-
-
-if not getattr(ConfigLoaderImpl._apply_overrides_to_config, "uamdac_defers_ranges", False):
-    ConfigLoaderImpl._apply_overrides_to_config = staticmethod(
-        _defer_ranges(ConfigLoaderImpl._apply_overrides_to_config)
-    )
-
-
-class UamdacSweeper(BasicSweeper):
-    """The basic sweeper with colon ranges, all jobs run, and a gathered results table."""
+class UamdacSweeper(Sweeper):
+    """Colon ranges, a guarded grid, one claimed folder, batched runs, all of them run, one
+    results table."""
 
     def __init__(
         self,
-        max_batch_size: int | None,
         params: dict[str, str] | None = None,
-        figures: dict[str, Any] | None = None,
+        figures: Any = None,
+        max_runs: int = 10_000,
+        runs_per_job: int | None = None,
+        resume: bool = False,
+        replicate: Any = None,
+        quiet: bool = False,
+        verbose: bool = False,
     ) -> None:
-        super().__init__(max_batch_size=max_batch_size, params=params)
-        figures = OmegaConf.to_container(figures) if OmegaConf.is_config(figures) else figures
-        self.figures = dict(figures or {})
+        def plain(value: Any) -> Any:
+            return OmegaConf.to_container(value) if OmegaConf.is_config(value) else value
 
-    def expanded_arguments(self, arguments: list[str]) -> list[str]:
-        """``hydra.sweeper.params`` then the command line, colon ranges expanded."""
-        assert self.hydra_context is not None and self.config is not None
-        texts = [*self._parse_config(), *arguments]
-        parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
-        parsed = parser.parse_overrides(texts)
-        return [expand_argument(t, o, self.config) for t, o in zip(texts, parsed, strict=True)]
+        self.params = dict(plain(params) or {})
+        self.figures = dict(plain(figures) or {})
+        self.max_runs, self.runs_per_job, self.resume = max_runs, runs_per_job, resume
+        self.replicate = plain(replicate)
+        self.quiet, self.verbose = quiet, verbose
+        self.hydra_context: HydraContext | None = None
+        self.config: DictConfig | None = None
+        self.launcher: Any = None
 
-    def validate_batch_is_legal(self, batch: Sequence[Sequence[str]]) -> None:
-        """Compose, before launching, the fewest jobs that between them hold every
-        ``key=value`` of the batch (for a 5 × 8 grid: 12 jobs, not 40).
+    def setup(self, *, hydra_context: HydraContext, task_function: TaskFunction,
+              config: DictConfig) -> None:  # fmt: skip
+        self.hydra_context, self.config = hydra_context, config
+        self.launcher = Plugins.instance().instantiate_launcher(
+            hydra_context=hydra_context, task_function=task_function, config=config
+        )
 
-        The basic sweeper composes every job serially here (~0.1 s each, repeated by the job
-        itself), which was the largest serial cost of a sweep. A typo'd key, a wrong type or an
-        unknown option in any swept value still fails before any job starts; a combination
-        that only fails together fails as its own run, recorded in results.parquet."""
-        seen: set[str] = set()
-        covering = []
-        for job in batch:
-            if not seen.issuperset(job):
-                covering.append(job)
-                seen.update(job)
-        super().validate_batch_is_legal(covering)
+    def say(self, text: str) -> None:
+        if not self.quiet:
+            print(text, flush=True)
+
+    def workers(self) -> int:
+        """How many jobs the launcher runs at once."""
+        assert self.config is not None
+        for key in ("n_jobs", "array_parallelism"):
+            value = OmegaConf.select(self.config, f"hydra.launcher.{key}")
+            if isinstance(value, int):
+                return value if value > 0 else os.cpu_count() or 1
+        return 1
+
+    def validate(self, the_grid: grid.Grid, parser: OverridesParser) -> None:
+        """Every value of the grid composes before anything launches: a plain value is set on a
+        copy of the composed config (a typo'd key or a wrong type fails there, in
+        milliseconds); a group choice or an addition is composed by the config loader. A
+        combination that only fails together fails as its own run, recorded in
+        results.parquet."""
+        assert self.config is not None and self.hydra_context is not None
+        probe = copy.deepcopy(self.config)
+        groups = list(self.config.hydra.runtime.choices.keys())
+        for dim in the_grid.dims:
+            for override in parser.parse_overrides(list(dim)):
+                if not grid.plain(override, groups):
+                    self.hydra_context.config_loader.load_sweep_config(
+                        self.config, [override.input_line]
+                    )
+                    continue
+                try:
+                    with read_write(probe):
+                        OmegaConf.update(probe, override.key_or_group, override.value(),
+                                         merge=True)  # fmt: skip
+                except Exception as exc:
+                    reason = str(exc).strip().splitlines()[0]
+                    raise grid.GridError(f"{override.input_line}: {reason}") from None
+
+    def folder(self, the_grid: grid.Grid) -> Path:
+        from uamdac.sweep import folders
+
+        assert self.config is not None
+        configured = OmegaConf.to_container(self.config.hydra.sweep, resolve=False)["dir"]
+        timestamped = "${now:" in str(configured)
+        identity = {"grid": the_grid.digest(), "runs": the_grid.size, "swept": the_grid.swept}
+        return folders.claim(Path(self.config.hydra.sweep.dir), timestamped, identity,
+                             self.resume)  # fmt: skip
 
     def sweep(self, arguments: list[str]) -> Any:
-        assert self.config is not None and self.launcher is not None
-        assert self.hydra_context is not None
-        from uamdac import sweep as sweep_module
+        from uamdac.sweep import folders, gather, progress, records
+        from uamdac.sweep.job import write_manifest
 
-        texts = self.expanded_arguments(arguments)
+        assert self.config is not None and self.hydra_context is not None
+        started = time.monotonic()
+        for name in LAUNCHER_LOGGERS:
+            logging.getLogger(name).setLevel(logging.INFO if self.verbose else logging.WARNING)
         parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
-        overrides = parser.parse_overrides(texts)
-        swept = [
-            o.key_or_group
-            for o in overrides
-            if o.is_sweep_override()
-            and not o.is_hydra_override()
-            and len(list(o.sweep_string_iterator())) > 1
-        ]
-        self.overrides = self.split_arguments(overrides, self.max_batch_size)
-        total = sum(len(batch) for batch in self.overrides)
-
-        sweep_dir = Path(self.config.hydra.sweep.dir)
-        sweep_dir.mkdir(parents=True, exist_ok=True)
-        OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
-        sweep_module.start(sweep_dir, total)
-
-        # The parent can find a job's folder only when it is named by the job number.
-        by_number = OmegaConf.to_container(self.config.hydra.sweep)["subdir"] == (
-            "${hydra.job.num}"
-        )
-        returns: list[Any] = []
-        initial_job_idx = 0
-        with sweep_module.watch(sweep_dir, total):
-            while not self.is_done():
-                batch = self.get_job_batch()
-                self.validate_batch_is_legal(batch)
-                todo = (
-                    sweep_module.skip_complete(sweep_dir, batch, initial_job_idx)
-                    if by_number
-                    else list(range(len(batch)))
-                )
-                for first, last in runs_of(todo):  # each job keeps its own number (folder)
-                    jobs = batch[first : last + 1]
-                    returns += self.launcher.launch(jobs, initial_job_idx=initial_job_idx + first)
-                initial_job_idx += len(batch)
-        sweep_module.finish(sweep_dir, total, returns, swept, self.figures)
-        return returns
-
-
-def runs_of(positions: list[int]) -> list[tuple[int, int]]:
-    """Maximal runs of consecutive positions as (first, last): [0, 1, 2, 5, 6] → (0, 2), (5, 6)."""
-    out: list[tuple[int, int]] = []
-    for p in positions:
-        if out and out[-1][1] == p - 1:
-            out[-1] = (out[-1][0], p)
-        else:
-            out.append((p, p))
-    return out
+        texts = [f"{k}={v}" for k, v in self.params.items()] + list(arguments)
+        the_grid = grid.build(parser.parse_overrides(texts), self.config, self.max_runs)
+        self.validate(the_grid, parser)
+        runs = list(enumerate(the_grid.points()))
+        sweep_dir = self.folder(the_grid)
+        try:
+            moved = [] if sweep_dir == Path(self.config.hydra.sweep.dir) else [
+                f"hydra.sweep.dir={_quote(str(sweep_dir))}"]  # fmt: skip
+            with read_write(self.config), open_dict(self.config):
+                self.config.hydra.sweep.dir = str(sweep_dir)
+            OmegaConf.save(self.config, sweep_dir / "multirun.yaml")
+            progress.reset(sweep_dir)
+            todo = []
+            for num, overrides in runs:
+                if records.is_complete(sweep_dir / str(num), overrides=overrides):
+                    progress.mark(sweep_dir, num, "skipped")
+                else:
+                    todo.append((num, overrides))
+            jobs = grid.batches(todo, self.workers(), self.runs_per_job)
+            launched = []
+            for k, job in enumerate(jobs):
+                write_manifest(sweep_dir, k, job)
+                launched.append([*job[0][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}"])
+            if self.verbose:
+                for num, overrides in todo:
+                    self.say(f"#{num} : {' '.join(overrides)}")
+            where = f" into {sweep_dir}" if moved else ""
+            self.say(f"[sweep] {len(runs)} runs ({len(runs) - len(todo)} complete already) in "
+                     f"{len(jobs)} jobs on {self.workers()} workers{where}")  # fmt: skip
+            mode = progress.mode_for(self.quiet)
+            with progress.watch(sweep_dir, len(runs), mode):
+                returns = self.launcher.launch(launched, initial_job_idx=0) if launched else []
+            outcomes = {n: o for n, o in progress.ended(sweep_dir).items()}
+            for ret, job in zip(returns, jobs, strict=True):
+                try:
+                    for outcome in ret.return_value or []:
+                        outcomes[int(outcome["run"])] = outcome
+                except Exception as exc:  # the whole job failed (e.g. its config)
+                    message = str(exc).strip().splitlines()[0] if str(exc).strip() else repr(exc)
+                    for num, _ in job:
+                        outcomes.setdefault(num, {"status": "failed", "error": message})
+            return gather.finish(sweep_dir, runs, outcomes, the_grid.swept, self.figures,
+                                 self.replicate, time.monotonic() - started,
+                                 say=self.say)  # fmt: skip
+        except KeyboardInterrupt:
+            done = len(progress.ended(sweep_dir))
+            raise SweepInterrupted(
+                f"interrupted: {done} of {len(runs)} runs ended in {sweep_dir}; run the same "
+                f"command with hydra.sweep.dir={sweep_dir} to resume"
+            ) from None
+        finally:
+            folders.release(sweep_dir)

@@ -25,7 +25,6 @@ from hydra.core.object_type import ObjectType
 from hydra.plugins.config_source import ConfigLoadError, ConfigResult, ConfigSource
 from hydra.plugins.search_path_plugin import SearchPathPlugin
 from omegaconf import OmegaConf
-from omegaconf._utils import get_yaml_loader
 
 GROUP = "sweep"
 SCHEME = "uamdac-sweeps"
@@ -36,18 +35,28 @@ _INT = re.compile(
 )
 
 
-def sweep_yaml_loader() -> type:
-    """OmegaConf's YAML loader without YAML 1.1's sexagesimal integers (``2:10`` == 130)."""
-    base = get_yaml_loader()
+_FLOAT = re.compile(
+    r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?|[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+][0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$""",
+    re.X,
+)
+"""YAML 1.2's floats, as OmegaConf reads them (``1e3`` is a float; ``1:30`` is not a number)."""
+DROPPED = ("tag:yaml.org,2002:int", "tag:yaml.org,2002:float", "tag:yaml.org,2002:timestamp")
 
-    class Loader(base):  # type: ignore[misc, valid-type]
+
+def sweep_yaml_loader() -> type:
+    """PyYAML's safe loader with YAML 1.2's numbers: no sexagesimal integers (``2:10`` == 130)
+    or floats, no timestamps (as OmegaConf's own loader)."""
+
+    class Loader(yaml.SafeLoader):
         pass
 
     Loader.yaml_implicit_resolvers = {
-        first: [(tag, regexp) for tag, regexp in resolvers if tag != "tag:yaml.org,2002:int"]
-        for first, resolvers in base.yaml_implicit_resolvers.items()
+        first: [(tag, regexp) for tag, regexp in resolvers if tag not in DROPPED]
+        for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()
     }
     Loader.add_implicit_resolver("tag:yaml.org,2002:int", _INT, list("-+0123456789"))
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", _FLOAT, list("-+0123456789."))
     return Loader
 
 

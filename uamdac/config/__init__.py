@@ -10,6 +10,7 @@ a one-line message that starts with the offending key.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -74,6 +75,7 @@ __all__ = [
     "SeriesDemandConfig",
     "SyntheticDemandConfig",
     "TripDemandConfig",
+    "config_columns",
     "load_config",
     "parse_clock",
     "register_configs",
@@ -136,6 +138,34 @@ def load_config(cfg: DictConfig | Config) -> Config:
         )
     config.validate()
     return config
+
+
+def config_columns(config: Config) -> dict[str, Any]:
+    """Every scalar config value as ``group.key`` -> value (the columns a sweep pivots on),
+    found by walking the dataclasses, so a group or key added later is a column without being
+    named here; a group's option (its dataclass's ``source`` or ``name``) is ``group.source`` or
+    ``group.name``. Lists and unset (``None``) values are left out."""
+    flat: dict[str, Any] = {}
+
+    def walk(prefix: str, node: Any) -> None:
+        for f in dataclasses.fields(node):
+            value = getattr(node, f.name)
+            key = f"{prefix}.{f.name}"
+            if dataclasses.is_dataclass(value):
+                walk(key, value)
+            elif isinstance(value, bool | int | float | str):
+                flat[key] = value
+
+    for group in dataclasses.fields(config):
+        node = getattr(config, group.name)
+        if not dataclasses.is_dataclass(node):
+            continue
+        own = {f.name for f in dataclasses.fields(node)}
+        for option in ("source", "name"):
+            if option not in own and isinstance(getattr(type(node), option, None), str):
+                flat[f"{group.name}.{option}"] = getattr(type(node), option)
+        walk(group.name, node)
+    return flat
 
 
 def register_configs() -> None:

@@ -1,0 +1,160 @@
+"""The sweep's tables: ``results.parquet`` (every run's metrics rows, one ``status=failed`` row
+per failed run), ``summary.parquet`` when a replicate key was swept (mean, standard deviation,
+n and a 95 % confidence interval per grid point × mode × policy × corridor × metric), and the
+call that draws the sweep figures (:func:`uamdac.plots.write_sweep_figures`)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from uamdac.errors import SweepFailed, UamdacError
+from uamdac.files import write_parquet
+from uamdac.results import RESULTS, SUMMARY
+from uamdac.sweep import records
+from uamdac.sweep.grid import Run, key_of
+
+RUN_COLUMNS = ("run", "run_dir", "config_hash", "run_seconds", "error")
+"""Columns results.parquet adds to each run's metrics rows."""
+NOT_SUMMARISED = ("run", "run_seconds", "lanes", "capacity", "tau", "solver_objective", "bound",
+                  "gap", "build_seconds", "solve_seconds")  # fmt: skip
+"""Numeric columns of results.parquet that are settings, identifiers or timings, not outcomes
+(config columns, ``group.key``, are left out by their dot)."""
+
+
+def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
+    """``pd.concat`` that keeps integer columns integer where failed rows leave gaps
+    (nullable ``Int64`` instead of float)."""
+    out = pd.concat(frames, ignore_index=True)
+    for column in out.columns:
+        kinds = {f[column].dtype.kind for f in frames if column in f and f[column].notna().any()}
+        if kinds == {"i"} and out[column].isna().any():
+            out[column] = out[column].astype("Int64")
+    return out
+
+
+def override_columns(overrides: Sequence[str]) -> dict[str, Any]:
+    """A failed run's swept values when its config never composed: ``key=value`` as typed by
+    Hydra's parser."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    parser = OverridesParser.create()
+    out: dict[str, Any] = {}
+    for text in overrides:
+        try:
+            (override,) = parser.parse_overrides([text])
+            value = override.value()
+        except Exception:
+            continue
+        if isinstance(value, bool | int | float | str):
+            out[key_of(text)] = value
+    return out
+
+
+def gather(sweep_dir: Path, runs: Sequence[Run], outcomes: dict[int, dict[str, Any]],
+           swept: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+    """One table of every run of the grid: each complete run's metrics rows, or one
+    ``status=failed`` row with its error and config values."""
+    frames = []
+    for num, overrides in runs:
+        outdir = sweep_dir / str(num)
+        record = records.read_record(outdir) or {}
+        run = {
+            "run": num,
+            "run_dir": os.path.relpath(outdir, sweep_dir),
+            "config_hash": record.get("config_hash"),
+            "run_seconds": record.get("seconds"),
+        }
+        error = (outcomes.get(num) or {}).get("error") or record.get("error")
+        if record.get("status") == "ok" and records.files_intact(outdir, record.get("files")):
+            try:
+                metrics = pd.read_parquet(outdir / "metrics.parquet")
+                frames.append(metrics.assign(**run, error=None))
+                continue
+            except Exception as exc:  # a file changed after its digest was taken
+                error = f"metrics.parquet unreadable ({type(exc).__name__}); run it again"
+        config = record.get("config") or override_columns(overrides)
+        error = error or "the run left no record (its job ended before it)"
+        frames.append(pd.DataFrame([{**config, **run, "status": "failed", "error": error}]))
+    results = typed_concat(frames).sort_values("run", kind="stable").reset_index(drop=True)
+    ordered = ["run", *[c for c in results.columns if c not in RUN_COLUMNS], *RUN_COLUMNS[1:]]
+    results = results[ordered]
+    results.attrs["swept"] = [key for key in swept if key in results.columns]
+    return results
+
+
+def replicate_keys(swept: Sequence[str], declared: Sequence[str] | None) -> list[str]:
+    """The swept keys that are replications: ``declared`` (``hydra.sweeper.replicate``), else
+    every swept seed (a key named ``seed``)."""
+    if declared is not None:
+        return [k for k in declared if k in swept]
+    return [k for k in swept if k.rsplit(".", 1)[-1] == "seed"]
+
+
+def summary(results: pd.DataFrame, replicate: Sequence[str]) -> pd.DataFrame:
+    """Mean, std, n and 95 % interval of every outcome over the ``replicate`` keys, per grid
+    point (the other swept keys) × mode × policy × corridor × metric."""
+    from uamdac.replicates import summarise
+
+    rows = results[results["status"] != "failed"]
+    point = [k for k in results.attrs.get("swept", []) if k not in replicate]
+    by = [*point, *[c for c in ("mode", "policy", "corridor") if c in rows.columns]]
+    metrics = [
+        c for c in rows.columns
+        if "." not in c and c not in NOT_SUMMARISED and c not in by
+        and pd.api.types.is_numeric_dtype(rows[c]) and not pd.api.types.is_bool_dtype(rows[c])
+    ]  # fmt: skip
+    out = summarise(rows, by, metrics)
+    out.attrs["replicate"] = list(replicate)
+    return out
+
+
+def finish(
+    sweep_dir: Path,
+    runs: Sequence[Run],
+    outcomes: dict[int, dict[str, Any]],
+    swept: Sequence[str],
+    figures: dict[str, Any],
+    replicate: Sequence[str] | None,
+    seconds: float,
+    say: Any = print,
+) -> pd.DataFrame:
+    """Write ``results.parquet`` (and ``summary.parquet``) and the sweep figures, say where
+    they are, and raise :class:`SweepFailed` (after writing everything) when any run failed."""
+    from uamdac.sweep.progress import clock
+
+    results = gather(sweep_dir, runs, outcomes, swept)
+    results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
+    reps = replicate_keys(results.attrs["swept"], replicate)
+    results.attrs["replicate"] = reps
+    write_parquet(results, sweep_dir / RESULTS)
+    by_run = results.drop_duplicates("run").set_index("run")
+    failed = by_run.index[by_run["status"] == "failed"].tolist()
+    skipped = sum(1 for o in outcomes.values() if o.get("status") == "skipped")
+    say(f"sweep: {len(by_run)} runs ({len(by_run) - len(failed)} ok, {skipped} of them skipped "
+        f"as already complete, {len(failed)} failed) in {clock(seconds)}")  # fmt: skip
+    say(f"results: {sweep_dir / RESULTS} ({len(results)} rows)")
+    if reps and len(failed) < len(by_run):
+        table = summary(results, reps)
+        write_parquet(table, sweep_dir / SUMMARY)
+        say(f"summary: {sweep_dir / SUMMARY} (mean, std, n, 95 % CI over {', '.join(reps)})")
+    if len(failed) < len(by_run) and results.attrs["swept"]:
+        from uamdac import plots
+
+        try:
+            paths = plots.write_sweep_figures(results, sweep_dir)
+            say(f"figures: {sweep_dir} ({', '.join(p.name for p in paths)})")
+        except UamdacError as exc:
+            say(f"figures: not drawn: {exc}")
+    if failed:
+        logs = [str(sweep_dir / by_run.loc[n, "run_dir"] / "uamdac.log") for n in failed[:5]]
+        more = f" and {len(failed) - 5} more" if len(failed) > 5 else ""
+        raise SweepFailed(
+            f"{len(failed)} of {len(by_run)} runs failed (runs {', '.join(map(str, failed))}); "
+            f"logs: {', '.join(logs)}{more}; their errors are in {RESULTS} (column error)"
+        )
+    return results

@@ -1,0 +1,217 @@
+"""One launched job of a sweep: its runs, one after another, in this process.
+
+The sweeper hands the launcher a few jobs, each a list of runs (``<sweep>/.jobs/<job>.json``)
+that share demand where they can. Hydra composes the job's config once, for its first run;
+every other run's config is that config with the run's own values set (:func:`vary`), which is
+exactly what composing it would give for plain ``key=value`` overrides, and a real composition
+(Hydra's compose API) for anything else (a group choice, ``+key``, ``~key``). Each run then
+ends in :func:`uamdac.app.produce` — the command line's and the Python API's function — and
+writes its folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and
+``overrides.yaml``, its log ``uamdac.log``, its tables, and its record ``run.json``.
+
+A run that fails for any reason (bad input, a failed solve, an unwritable folder) is recorded
+as failed and the job goes on with the next. The job stops within a second when the sweep's
+parent process is gone (killed), so no worker keeps running queued runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import json
+import logging
+import os
+import socket
+import threading
+import time
+from collections.abc import Iterator, Sequence
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from uamdac.errors import UamdacError
+from uamdac.sweep import JOBS, RECORD, grid, progress, records
+from uamdac.sweep.grid import Run
+from uamdac.sweep.shared import SharedDemand
+
+log = logging.getLogger(__name__)
+
+ORPHANED_EXIT = 3
+"""The exit code of a worker whose sweep's parent is gone."""
+_watched: set[int] = set()
+
+
+def manifest_path(sweep_dir: Path, job: int) -> Path:
+    return sweep_dir / JOBS / f"{job}.json"
+
+
+def write_manifest(sweep_dir: Path, job: int, runs: Sequence[Run]) -> None:
+    """The runs of launched job ``job``, and the process that waits for them."""
+    path = manifest_path(sweep_dir, job)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    body = {"runs": [[n, list(o)] for n, o in runs], "parent": os.getpid(),
+            "host": socket.gethostname()}  # fmt: skip
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(body), encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def watch_parent(pid: int, host: str, every: float = 1.0) -> None:
+    """End this process when ``pid`` (the sweep's parent, on this host) is gone. Started once
+    per process; a job on another host (a cluster task) is left to its scheduler."""
+    if host != socket.gethostname() or pid == os.getpid() or pid in _watched:
+        return
+    _watched.add(pid)
+
+    def loop() -> None:
+        while True:
+            time.sleep(every)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                os._exit(ORPHANED_EXIT)
+            except PermissionError:
+                pass
+
+    threading.Thread(target=loop, name="sweep-parent-watch", daemon=True).start()
+
+
+def vary(
+    base: DictConfig,
+    base_overrides: Sequence[str],
+    overrides: Sequence[str],
+    groups: Sequence[str],
+    config_name: str | None,
+) -> DictConfig:
+    """The config of a run with ``overrides``, from ``base``, the config composed with
+    ``base_overrides`` (the same keys, in the same order, as every run of a grid has)."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    changed = [t for t, b in zip(overrides, base_overrides, strict=True) if t != b]
+    if not changed:
+        return base
+    parsed = OverridesParser.create().parse_overrides(changed)
+    if all(grid.plain(o, groups) for o in parsed):
+        cfg = copy.deepcopy(base)
+        for override in parsed:
+            OmegaConf.update(cfg, override.key_or_group, override.value(), merge=True)
+        return cfg
+    from hydra import compose
+
+    return compose(config_name=config_name, overrides=list(overrides))
+
+
+@contextlib.contextmanager
+def run_log(outdir: Path) -> Iterator[None]:
+    """Everything logged while the run runs also goes to ``<run>/uamdac.log``."""
+    handler = logging.FileHandler(outdir / "uamdac.log", mode="w", encoding="utf-8")
+    handler.setFormatter(logging.Formatter("[%(asctime)s] %(message)s", "%H:%M:%S"))
+    root = logging.getLogger()
+    root.addHandler(handler)
+    try:
+        yield
+    finally:
+        root.removeHandler(handler)
+        handler.close()
+
+
+def quiet_console() -> None:
+    """The console shows the sweep's progress; the logs hold everything else."""
+    for handler in logging.getLogger().handlers:
+        if type(handler) is logging.StreamHandler:
+            handler.setLevel(logging.WARNING)
+
+
+def one_line(exc: BaseException) -> str:
+    """A user-facing error line: a :class:`UamdacError`'s message, else type and message."""
+    text = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+    return text if isinstance(exc, UamdacError) else f"{type(exc).__name__}: {text}"
+
+
+def config_values(cfg: DictConfig) -> dict[str, Any] | None:
+    """The flat config columns of a run's config even when it does not validate (``None``
+    when it does not even convert)."""
+    from uamdac.config import config_columns
+
+    try:
+        return config_columns(OmegaConf.to_object(cfg))
+    except Exception:
+        return None
+
+
+def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path,
+            shared: SharedDemand) -> dict[str, Any]:  # fmt: skip
+    """One run of the grid into ``<sweep>/<num>``: ``ok``, ``skipped`` (complete already) or
+    ``failed`` (recorded, never raised)."""
+    from uamdac.app import produce, typed_config
+    from uamdac.corridors import setup
+    from uamdac.pipeline import format_summary
+
+    outdir = sweep_dir / str(num)
+    started = time.perf_counter()
+    digest = records.config_hash(cfg)
+    if records.is_complete(outdir, digest):
+        progress.mark(sweep_dir, num, "skipped")
+        return {"run": num, "status": "skipped", "error": None}
+    try:
+        outdir.mkdir(parents=True, exist_ok=True)
+        (outdir / RECORD).unlink(missing_ok=True)
+        (outdir / ".hydra").mkdir(exist_ok=True)
+        OmegaConf.save(cfg, outdir / ".hydra" / "config.yaml")
+        OmegaConf.save(OmegaConf.create(list(overrides)), outdir / ".hydra" / "overrides.yaml")
+    except OSError as exc:
+        message = f"{outdir}: cannot write the run's folder ({exc.strerror or exc})"
+        log.error("run %d failed: %s", num, message)
+        progress.mark(sweep_dir, num, "failed", message)
+        return {"run": num, "status": "failed", "error": message}
+    with run_log(outdir):
+        log.info("run %d: %s", num, " ".join(overrides))
+        try:
+            config = typed_config(cfg)
+            horizon, corridors = setup(config)
+            demand, was_shared = shared(config, horizon, corridors)
+            tables, written = produce(config, outdir, sweep=True, demand=demand)
+            files = {p.name: records.file_digest(p) for p in written}
+        except Exception as exc:
+            message = one_line(exc)
+            log.error("run failed: %s", message, exc_info=not isinstance(exc, UamdacError))
+            with contextlib.suppress(OSError):
+                records.write_record(outdir, {
+                    "status": "failed", "config_hash": digest, "error": message,
+                    "seconds": time.perf_counter() - started, "overrides": list(overrides),
+                    "config": config_values(cfg)})  # fmt: skip
+            progress.mark(sweep_dir, num, "failed", message)
+            return {"run": num, "status": "failed", "error": message}
+        seconds = time.perf_counter() - started
+        records.write_record(outdir, {
+            "status": "ok", "config_hash": digest, "error": None, "seconds": seconds,
+            "files": files, "overrides": list(overrides), "source": records.source_digest(),
+            "demand": "shared" if was_shared else "loaded"})  # fmt: skip
+        log.info("finished in %.2f s:\n%s", seconds, format_summary(tables.summary))
+    progress.mark(sweep_dir, num, "ok")
+    return {"run": num, "status": "ok", "error": None}
+
+
+def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
+    """The launched job ``hydra.job.num``: each of its runs (its manifest) in turn."""
+    sweep_dir = Path(hydra_cfg.sweep.dir)
+    manifest = json.loads(manifest_path(sweep_dir, int(hydra_cfg.job.num)).read_text())
+    watch_parent(int(manifest["parent"]), str(manifest["host"]))
+    quiet_console()
+    runs: list[Run] = [(int(n), list(o)) for n, o in manifest["runs"]]
+    groups = list(hydra_cfg.runtime.choices.keys())
+    base_overrides = runs[0][1]
+    shared = SharedDemand()
+    outcomes = []
+    for num, overrides in runs:
+        try:
+            run_cfg = vary(cfg, base_overrides, overrides, groups, hydra_cfg.job.config_name)
+        except Exception as exc:  # a combination that only fails together
+            message = one_line(exc)
+            with contextlib.suppress(OSError):
+                progress.mark(sweep_dir, num, "failed", message)
+            outcomes.append({"run": num, "status": "failed", "error": message})
+            continue
+        outcomes.append(run_one(num, overrides, run_cfg, sweep_dir, shared))
+    return outcomes

@@ -1,0 +1,134 @@
+"""A sweep's progress: done/total with an ETA.
+
+Whichever process runs a run (a joblib worker, a submitit or SLURM task) marks its end in
+``<sweep>/.progress/<run>`` (one file per run: safe on a cluster's shared file system); the
+sweep's parent watches the folder and shows the count: one redrawn bar on a terminal, plain
+lines in a log or on SLURM (at each tenth of the sweep, and at least every 30 s), nothing with
+``hydra.sweeper.quiet=true``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any, TextIO
+
+from uamdac.sweep import PROGRESS
+
+
+def reset(sweep_dir: Path) -> None:
+    shutil.rmtree(sweep_dir / PROGRESS, ignore_errors=True)
+    (sweep_dir / PROGRESS).mkdir(parents=True)
+
+
+def mark(sweep_dir: Path, run: int, status: str, error: str | None = None) -> None:
+    """Record that ``run`` ended: ``ok``, ``skipped`` or ``failed`` (with its error line)."""
+    folder = sweep_dir / PROGRESS
+    tmp = folder / f".{run}.tmp"
+    tmp.write_text(json.dumps({"status": status, "error": error}), encoding="utf-8")
+    os.replace(tmp, folder / str(run))
+
+
+def ended(sweep_dir: Path) -> dict[int, dict[str, Any]]:
+    """Run number → ``{"status", "error"}`` for every run of this sweep that has ended."""
+    out: dict[int, dict[str, Any]] = {}
+    with contextlib.suppress(FileNotFoundError):
+        for entry in os.scandir(sweep_dir / PROGRESS):
+            if entry.name.isdigit():
+                with contextlib.suppress(OSError, ValueError):
+                    out[int(entry.name)] = json.loads(Path(entry.path).read_text())
+    return out
+
+
+def clock(seconds: float) -> str:
+    minutes, seconds = divmod(round(seconds), 60)
+    return f"{minutes // 60}:{minutes % 60:02d}:{seconds:02d}"
+
+
+class Display:
+    """The progress line of ``total`` runs, of which ``before`` had ended before launching
+    (runs skipped as complete: they do not count toward the rate behind the ETA)."""
+
+    WIDTH = 24
+
+    def __init__(self, total: int, before: int, mode: str, out: TextIO | None = None) -> None:
+        self.total, self.before, self.mode = total, before, mode
+        self.out = out or sys.stdout
+        self.started = time.monotonic()
+        self.last_line = -1.0
+        self.last_tenth = -1
+
+    def text(self, statuses: list[str]) -> str:
+        done = len(statuses)
+        elapsed = time.monotonic() - self.started
+        ran = done - self.before
+        left = self.total - done
+        eta = clock(elapsed / ran * left) if ran > 0 and left else ("0:00:00" if not left else "?")
+        parts = [f"{done}/{self.total} runs"]
+        if failed := statuses.count("failed"):
+            parts.append(f"{failed} failed")
+        if skipped := statuses.count("skipped"):
+            parts.append(f"{skipped} skipped")
+        parts += [f"{clock(elapsed)} elapsed", f"ETA {eta}"]
+        return ", ".join(parts)
+
+    def show(self, statuses: list[str], final: bool = False) -> None:
+        if self.mode == "quiet":
+            return
+        done = len(statuses)
+        if self.mode == "bar":
+            filled = round(self.WIDTH * done / self.total) if self.total else self.WIDTH
+            bar = "#" * filled + "-" * (self.WIDTH - filled)
+            self.out.write(f"\r[sweep] [{bar}] {self.text(statuses)}\x1b[K")
+            self.out.write("\n" if final else "")
+            self.out.flush()
+            return
+        tenth = 10 * done // self.total if self.total else 10
+        now = time.monotonic()
+        if final or tenth > self.last_tenth or now - self.last_line >= 30:
+            print(f"[sweep] {self.text(statuses)}", file=self.out, flush=True)
+            self.last_tenth, self.last_line = tenth, now
+
+
+def mode_for(quiet: bool, out: TextIO | None = None) -> str:
+    """``quiet``, else a redrawn ``bar`` on a terminal and plain ``lines`` anywhere else."""
+    if quiet:
+        return "quiet"
+    out = out or sys.stdout
+    return "bar" if out.isatty() and os.environ.get("TERM") != "dumb" else "lines"
+
+
+@contextlib.contextmanager
+def watch(sweep_dir: Path, total: int, mode: str, every: float = 0.25) -> Iterator[Display]:
+    """While the jobs run, show the progress of the sweep's ``total`` runs (the launcher only
+    returns when all have ended)."""
+    display = Display(total, len(ended(sweep_dir)), mode)
+    stop = threading.Event()
+    shown = [-1]
+
+    def report(final: bool = False) -> None:
+        statuses = [e.get("status", "?") for e in ended(sweep_dir).values()]
+        if final or len(statuses) != shown[0]:
+            shown[0] = len(statuses)
+            display.show(statuses, final)
+
+    def loop() -> None:
+        while not stop.wait(every):
+            report()
+
+    report()
+    thread = threading.Thread(target=loop, name="sweep-progress", daemon=True)
+    thread.start()
+    try:
+        yield display
+    finally:
+        stop.set()
+        thread.join()
+        report(final=True)

@@ -1,0 +1,87 @@
+"""Each run's resume record, ``run.json``: status, config hash, overrides, source digest, seconds,
+error, and the SHA-256 of every file the run wrote.
+
+A run is complete only when its record reads, says ``ok``, is of the same config, and every
+file it lists is still there with the same digest: a truncated or corrupt record or table
+makes the run run again, never crashes the resume, and never counts as complete.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from omegaconf import DictConfig, OmegaConf
+
+from uamdac.sweep import RECORD
+
+ROOT = Path(__file__).resolve().parents[2]
+SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "conf/**/*.yaml", "sweeps/*.yaml")
+
+
+@functools.cache
+def source_digest() -> str:
+    """A digest of the code and config files that turn overrides into tables, so a resumed
+    sweep reruns every run after a change instead of keeping results the current source would
+    not produce."""
+    digest = hashlib.sha256()
+    for path in sorted(p for pattern in SOURCES for p in ROOT.glob(pattern)):
+        digest.update(f"{path.relative_to(ROOT)}\n".encode() + path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+def config_hash(cfg: DictConfig) -> str:
+    """A digest of a run's composed config (every value resolved, keys sorted) and of the
+    source (:func:`source_digest`) that turns it into tables."""
+    text = OmegaConf.to_yaml(cfg, resolve=True, sort_keys=True)
+    return hashlib.sha256(f"{source_digest()}\n{text}".encode()).hexdigest()[:16]
+
+
+def file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def read_record(outdir: Path) -> dict[str, Any] | None:
+    """The run's record, or ``None`` when it is absent, unreadable or not a record."""
+    try:
+        record = json.loads((outdir / RECORD).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return record if isinstance(record, dict) else None
+
+
+def write_record(outdir: Path, record: dict[str, Any]) -> None:
+    """Write ``run.json`` atomically (temporary file, then rename)."""
+    tmp = outdir / f".{RECORD}.tmp"
+    tmp.write_text(json.dumps(record, indent=1, default=str), encoding="utf-8")
+    os.replace(tmp, outdir / RECORD)
+
+
+def files_intact(outdir: Path, files: Any) -> bool:
+    """Whether every file of ``{name: sha256}`` is there with that digest."""
+    if not isinstance(files, dict) or not files:
+        return False
+    try:
+        return all(file_digest(outdir / name) == digest for name, digest in files.items())
+    except OSError:
+        return False
+
+
+def is_complete(outdir: Path, digest: str | None = None, overrides: Sequence[str] = ()) -> bool:
+    """A finished run whose every output file is intact, of the same config: the same
+    composed-config hash ``digest``, or (checked by the sweep's parent, which has no composed
+    config) the same overrides on the same source, from which composition is deterministic."""
+    record = read_record(outdir)
+    if record is None or record.get("status") != "ok":
+        return False
+    same = (
+        record.get("config_hash") == digest
+        if digest is not None
+        else record.get("overrides") == list(overrides) and record.get("source") == source_digest()
+    )
+    return same and files_intact(outdir, record.get("files"))
