@@ -198,10 +198,11 @@ def test_a_grid_over_the_limit_is_refused_with_its_count_without_enumerating_it(
         "the grid has 100,000,000 runs (1000 demand.seed × 100 policy.c_s × 1000 "
         "corridor.lanes), more than hydra.sweeper.max_runs=10,000"
     )
-    small = grid.build(parser.parse_overrides(["corridor.lanes=2,4", "demand.pc=0.1:0.3",
-                                               "policy.names=[dynamic]"]), primary, 10_000)  # fmt: skip
+    texts = ["corridor.lanes=2,4", "demand.pc=0.1:0.3", "policy.names=[dynamic]"]
+    small = grid.build(parser.parse_overrides(texts), primary, 10_000)
     assert small.size == 6 and small.swept == ["corridor.lanes", "demand.pc"]
-    assert next(small.points()) == ["corridor.lanes=2", "demand.pc=0.1", "policy.names=[dynamic]"]
+    first = ["corridor.lanes=2", "demand.pc=0.1", "policy.names=[dynamic]"]
+    assert next(small.points()) == first
 
 
 def test_batches_keep_runs_that_share_demand_together():

@@ -72,7 +72,7 @@ def produce(
     if config.solver.workers is None:  # recorded in metrics.parquet as the count used
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
-    tables = run(config, demand=demand)
+    tables = run(config, demand=demand, trip_tables=trips or outdir is None)
     if outdir is None:
         return tables, []
     written = write_tables(tables, outdir, trip_tables=trips)

@@ -58,9 +58,11 @@ def passenger_outcomes(
     schedule: pd.DataFrame,
     horizon: Horizon,
     dispatch: DispatchConfig,
-) -> tuple[pd.DataFrame, pd.DataFrame]:
+    table: bool = True,
+) -> tuple[pd.DataFrame | None, pd.DataFrame]:
     """The ``passengers.parquet`` table (one row per evaluation mode × policy × addressable
-    trip) and the passenger metrics (one row per mode × policy, with the itinerary's corridor)."""
+    trip; ``None`` unless ``table``, e.g. in a sweep, which does not write it) and the
+    passenger metrics (one row per mode × policy, with the itinerary's corridor)."""
     trips, boarding = itinerary.trips, itinerary.passengers
     n = len(trips)
     captured = trips["captured"].to_numpy(bool)
@@ -99,25 +101,26 @@ def passenger_outcomes(
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
         reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
-        frames.append(
-            pd.DataFrame(
-                {
-                    "mode": mode,
-                    "policy": policy,
-                    "passenger_id": trips["passenger_id"].to_numpy(),
-                    "captured": captured,
-                    "direction": direction,
-                    "origin_vertiport": trips["origin_vertiport"].to_numpy(),
-                    "destination_vertiport": trips["destination_vertiport"].to_numpy(),
-                    "arrival_slot": arrival_slot,
-                    "flight_id": flight,
-                    "outcome": np.array(OUTCOMES)[outcome],
-                    "spill_reason": reason,
-                    "drive_minutes": drive,
-                    "door_to_door_minutes": minutes,
-                }
+        if table:
+            frames.append(
+                pd.DataFrame(
+                    {
+                        "mode": mode,
+                        "policy": policy,
+                        "passenger_id": trips["passenger_id"].to_numpy(),
+                        "captured": captured,
+                        "direction": direction,
+                        "origin_vertiport": trips["origin_vertiport"].to_numpy(),
+                        "destination_vertiport": trips["destination_vertiport"].to_numpy(),
+                        "arrival_slot": arrival_slot,
+                        "flight_id": flight,
+                        "outcome": np.array(OUTCOMES)[outcome],
+                        "spill_reason": reason,
+                        "drive_minutes": drive,
+                        "door_to_door_minutes": minutes,
+                    }
+                )
             )
-        )
         rows.append(
             {
                 "mode": mode,
@@ -136,11 +139,13 @@ def passenger_outcomes(
                 "mean_door_to_door_minutes_all_trips_no_uam": float(drive.mean()),
             }
         )
-    table = pd.concat(frames, ignore_index=True)
+    if not table:
+        return None, pd.DataFrame(rows)
+    out = pd.concat(frames, ignore_index=True)
     for column in ("arrival_slot", "flight_id"):  # -1: none
-        table[column] = table[column].astype("Int64").mask(table[column] < 0)
-    table["spill_reason"] = table["spill_reason"].astype("string").mask(table["spill_reason"] == "")
-    return table, pd.DataFrame(rows)
+        out[column] = out[column].astype("Int64").mask(out[column] < 0)
+    out["spill_reason"] = out["spill_reason"].astype("string").mask(out["spill_reason"] == "")
+    return out, pd.DataFrame(rows)
 
 
 def format_passengers(summary: pd.DataFrame) -> str:

@@ -78,10 +78,14 @@ def make_backend(solver: Any) -> Backend:
 
 
 def run(
-    config: Config, backend: Backend | None = None, demand: AirspaceDemand | None = None
+    config: Config,
+    backend: Backend | None = None,
+    demand: AirspaceDemand | None = None,
+    trip_tables: bool = True,
 ) -> Tables:
     """Score every configured policy on the same demand. Pure: writes nothing. ``demand``
-    skips loading it (a sweep passes the demand it shares between runs)."""
+    skips loading it (a sweep passes the demand it shares between runs); without
+    ``trip_tables`` the per-passenger table is not built (its metrics are)."""
     horizon, corridors = setup(config)
     if demand is None:
         demand = load_demand(config, horizon, corridors)
@@ -120,9 +124,11 @@ def run(
         metrics[column] = [getattr(r, attr) if r else np.nan for r in rows]
     extra = dict(demand.tables)
     if demand.itinerary is not None:
-        extra["passengers"], per_policy = passenger_outcomes(
-            demand.itinerary, schedule, horizon, config.dispatch
+        passengers, per_policy = passenger_outcomes(
+            demand.itinerary, schedule, horizon, config.dispatch, table=trip_tables
         )
+        if passengers is not None:
+            extra["passengers"] = passengers
         metrics = metrics.merge(per_policy, on=["mode", "policy", "corridor"], how="left")
     for key, value in config_columns(config).items():
         metrics[key] = value

@@ -250,7 +250,7 @@ def batches(runs: Sequence[Run], workers: int, runs_per_job: int | None) -> list
     jobs: list[list[Run]] = [[] for _ in range(min(wanted, len(parts)))]
     for part in sorted(parts, key=len, reverse=True):
         min(jobs, key=len).extend(part)
-    return [sorted(job) for job in jobs if job]
+    return [job for job in jobs if job]  # a job's runs in group order: shared demand stays hot
 
 
 def defer_range(text: str, parser: Any) -> str:

@@ -2,11 +2,11 @@
 
 The sweeper hands the launcher a few jobs, each a list of runs (``<sweep>/.jobs/<job>.json``)
 that share demand where they can. Hydra composes the job's config once, for its first run;
-every other run's config is that config with the run's own values set (:func:`vary`), which is
-exactly what composing it would give for plain ``key=value`` overrides, and a real composition
-(Hydra's compose API) for anything else (a group choice, ``+key``, ``~key``). Each run then
-ends in :func:`uamdac.app.produce` — the command line's and the Python API's function — and
-writes its folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and
+every other run's config is that config with the run's own values set (:class:`Configs`),
+which is exactly what composing it would give for plain ``key=value`` overrides, and a real
+composition (Hydra's compose API) for anything else (a group choice, ``+key``, ``~key``).
+Each run then ends in :func:`uamdac.app.produce` — the command line's and the Python API's
+function — and writes its folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and
 ``overrides.yaml``, its log ``uamdac.log``, its tables, and its record ``run.json``.
 
 A run that fails for any reason (bad input, a failed solve, an unwritable folder) is recorded
@@ -17,7 +17,6 @@ parent process is gone (killed), so no worker keeps running queued runs.
 from __future__ import annotations
 
 import contextlib
-import copy
 import json
 import logging
 import os
@@ -28,6 +27,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
+import yaml
 from omegaconf import DictConfig, OmegaConf
 
 from uamdac.errors import UamdacError
@@ -77,29 +77,35 @@ def watch_parent(pid: int, host: str, every: float = 1.0) -> None:
     threading.Thread(target=loop, name="sweep-parent-watch", daemon=True).start()
 
 
-def vary(
-    base: DictConfig,
-    base_overrides: Sequence[str],
-    overrides: Sequence[str],
-    groups: Sequence[str],
-    config_name: str | None,
-) -> DictConfig:
-    """The config of a run with ``overrides``, from ``base``, the config composed with
-    ``base_overrides`` (the same keys, in the same order, as every run of a grid has)."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
+class Configs:
+    """The configs of a job's runs, from the one Hydra composed for its first run.
 
-    changed = [t for t, b in zip(overrides, base_overrides, strict=True) if t != b]
-    if not changed:
-        return base
-    parsed = OverridesParser.create().parse_overrides(changed)
-    if all(grid.plain(o, groups) for o in parsed):
-        cfg = copy.deepcopy(base)
-        for override in parsed:
-            OmegaConf.update(cfg, override.key_or_group, override.value(), merge=True)
-        return cfg
-    from hydra import compose
+    Every run of a grid has the same keys in the same order, so a run's config is the current
+    one with the overrides that differ set in place (``OmegaConf.update``, as Hydra applies a
+    command-line override); a run whose differing overrides are not all plain
+    (:func:`uamdac.sweep.grid.plain`) is composed by Hydra's compose API instead."""
 
-    return compose(config_name=config_name, overrides=list(overrides))
+    def __init__(self, cfg: DictConfig, overrides: Sequence[str], groups: Sequence[str],
+                 config_name: str | None) -> None:  # fmt: skip
+        self.cfg, self.applied = cfg, list(overrides)
+        self.groups, self.config_name = list(groups), config_name
+
+    def __call__(self, overrides: Sequence[str]) -> DictConfig:
+        from hydra.core.override_parser.overrides_parser import OverridesParser
+
+        changed = [t for t, b in zip(overrides, self.applied, strict=True) if t != b]
+        if changed:
+            parsed = OverridesParser.create().parse_overrides(changed)
+            if all(grid.plain(o, self.groups) for o in parsed):
+                for override in parsed:
+                    OmegaConf.update(self.cfg, override.key_or_group, override.value(),
+                                     merge=True)  # fmt: skip
+            else:
+                from hydra import compose
+
+                self.cfg = compose(config_name=self.config_name, overrides=list(overrides))
+            self.applied = list(overrides)
+        return self.cfg
 
 
 @contextlib.contextmanager
@@ -150,7 +156,8 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
 
     outdir = sweep_dir / str(num)
     started = time.perf_counter()
-    digest = records.config_hash(cfg)
+    text = OmegaConf.to_yaml(cfg, resolve=True)
+    digest = records.config_hash(text)
     if records.is_complete(outdir, digest):
         progress.mark(sweep_dir, num, "skipped")
         return {"run": num, "status": "skipped", "error": None}
@@ -158,8 +165,10 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
         outdir.mkdir(parents=True, exist_ok=True)
         (outdir / RECORD).unlink(missing_ok=True)
         (outdir / ".hydra").mkdir(exist_ok=True)
-        OmegaConf.save(cfg, outdir / ".hydra" / "config.yaml")
-        OmegaConf.save(OmegaConf.create(list(overrides)), outdir / ".hydra" / "overrides.yaml")
+        (outdir / ".hydra" / "config.yaml").write_text(text, encoding="utf-8")
+        (outdir / ".hydra" / "overrides.yaml").write_text(
+            yaml.safe_dump(list(overrides), default_flow_style=False), encoding="utf-8"
+        )
     except OSError as exc:
         message = f"{outdir}: cannot write the run's folder ({exc.strerror or exc})"
         log.error("run %d failed: %s", num, message)
@@ -201,12 +210,12 @@ def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
     quiet_console()
     runs: list[Run] = [(int(n), list(o)) for n, o in manifest["runs"]]
     groups = list(hydra_cfg.runtime.choices.keys())
-    base_overrides = runs[0][1]
+    configs = Configs(cfg, runs[0][1], groups, hydra_cfg.job.config_name)
     shared = SharedDemand()
     outcomes = []
     for num, overrides in runs:
         try:
-            run_cfg = vary(cfg, base_overrides, overrides, groups, hydra_cfg.job.config_name)
+            run_cfg = configs(overrides)
         except Exception as exc:  # a combination that only fails together
             message = one_line(exc)
             with contextlib.suppress(OSError):

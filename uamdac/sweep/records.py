@@ -35,10 +35,11 @@ def source_digest() -> str:
     return digest.hexdigest()[:16]
 
 
-def config_hash(cfg: DictConfig) -> str:
-    """A digest of a run's composed config (every value resolved, keys sorted) and of the
-    source (:func:`source_digest`) that turns it into tables."""
-    text = OmegaConf.to_yaml(cfg, resolve=True, sort_keys=True)
+def config_hash(config: DictConfig | str) -> str:
+    """A digest of a run's composed config (every value resolved; its YAML text when given as
+    text) and of the source (:func:`source_digest`) that turns it into tables. Composition
+    orders keys by the defaults list, the same for every run of a sweep."""
+    text = config if isinstance(config, str) else OmegaConf.to_yaml(config, resolve=True)
     return hashlib.sha256(f"{source_digest()}\n{text}".encode()).hexdigest()[:16]
 
 
