@@ -3,6 +3,7 @@ the results table, the sweep figures, failure isolation, and resume after a kill
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import signal
@@ -48,17 +49,21 @@ def test_a_four_run_multirun_gathers_one_typed_results_table(four_runs):
     for column in ("shortfall", "waste", "mean_utilization", "served", "config_hash", "run_dir"):
         assert results[column].notna().all(), column
     assert results.attrs["swept"] == ["corridor.lanes", "policy.c_s"]
-    # what the user typed, in multirun.yaml
-    assert "policy.c_s=0.1:0.3:0.2" in OmegaConf.load(sweep / "multirun.yaml").hydra.overrides.task
+    # what the user typed, in multirun.yaml (a lone range reaches the sweeper as a 1-value sweep)
+    task = OmegaConf.load(sweep / "multirun.yaml").hydra.overrides.task
+    assert "policy.c_s=choice(0.1:0.3:0.2)" in task
 
 
 def test_the_multirun_shows_progress_shares_demand_and_skips_run_figures(four_runs):
     sweep, proc = four_runs
-    assert "Joblib.Parallel(n_jobs=2," in proc.stdout  # two workers
-    assert "[sweep] 4/4 finished, 0 failed" in proc.stdout
-    assert "elapsed" in proc.stdout and f"results: {sweep / 'results.parquet'}" in proc.stdout
-    # four runs that differ in lanes and weights only: one demand, generated once
-    assert len(list((sweep / ".cache").rglob("output.pkl"))) == 1
+    assert "[sweep] 4 runs (0 complete already) in 2 jobs on 2 workers" in proc.stdout
+    assert "[sweep] 4/4 runs, 0:00:" in proc.stdout and "ETA 0:00:00" in proc.stdout
+    assert f"results: {sweep / 'results.parquet'}" in proc.stdout
+    assert "Joblib.Parallel" not in proc.stdout + proc.stderr  # Hydra's per-job listing: --verbose
+    assert "#0 :" not in proc.stdout + proc.stderr
+    # four runs that differ in lanes and weights only: one demand per launched job (two)
+    records = [json.loads(p.read_text()) for p in sorted(sweep.glob("[0-9]*/run.json"))]
+    assert sorted(r["demand"] for r in records) == ["loaded", "loaded", "shared", "shared"]
     assert not list(sweep.glob("[0-9]*/*.png"))
     for name in ("sweep_lines.png", "heatmap_passengers_served.png", "heatmap_shortfall.png",
                  "heatmap_mean_utilization.png", "heatmap_waste.png"):  # fmt: skip
@@ -99,7 +104,7 @@ def test_one_failing_grid_point_leaves_the_others_and_is_recorded(tmp_path):
     assert sorted(done["corridor.lanes"]) == [2, 4] and done["shortfall"].notna().all()
     assert results["corridor.lanes"].dtype == "int64"
     assert str(results["shortfall"].dtype) == "Int64"  # an integer column, with a gap
-    assert "[sweep] 3/3 finished, 1 failed" in proc.stdout
+    assert "[sweep] 3/3 runs, 1 failed" in proc.stdout
     assert (sweep / "sweep_lines.png").is_file()  # the finished runs are still drawn
 
 
@@ -185,18 +190,20 @@ def results_table(**extra) -> pd.DataFrame:
 
 
 def test_sweep_figures_sum_corridors_and_average_rates():
-    from uamdac.sweep import sweep_frame
+    from uamdac.plots import sweep_frame
 
     frame = sweep_frame(results_table(), "corridor.lanes", None, ["served", "mean_utilization"],
                         "dynamic")  # fmt: skip
-    assert frame.to_dict("list") == {
+    assert frame[["corridor.lanes", "served", "mean_utilization", "n"]].to_dict("list") == {
         "corridor.lanes": [2, 4], "served": [22.0, 44.0], "mean_utilization": [0.6, 0.6],
+        "n": [1, 1],
     }  # fmt: skip
+    assert frame["served_ci_low"].isna().all()  # one run per point: no interval
 
 
 def test_sweep_figures_name_a_column_that_makes_rows_ambiguous():
     from uamdac.errors import UamdacError
-    from uamdac.sweep import sweep_frame
+    from uamdac.plots import sweep_frame
 
     other = results_table(variant="b").assign(served=lambda f: f["served"] - 1)
     doubled = pd.concat([results_table(variant="a"), other])
@@ -208,7 +215,7 @@ def test_sweep_figures_name_a_column_that_makes_rows_ambiguous():
 
 
 def test_sweep_figures_draw_the_printed_evaluation_mode_unless_told():
-    from uamdac.sweep import sweep_frame
+    from uamdac.plots import sweep_frame
 
     enforced = results_table(mode="flush_enforced").assign(served=lambda f: f["served"] - 1)
     both = pd.concat([results_table(mode="as_scheduled"), enforced]).assign(

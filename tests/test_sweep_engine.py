@@ -1,0 +1,202 @@
+"""The sweep engine's parts in process: configs varied like composition, claimed folders, resume
+records against truncated and corrupt files, the progress line, the replication statistics,
+public Hydra interfaces only, and what importing the light modules loads."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pandas as pd
+import pytest
+from conftest import CONF, ROOT
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+
+from uamdac.sweep import folders, progress, records
+from uamdac.sweep.gather import replicate_keys, summary
+from uamdac.sweep.grid import GridError
+from uamdac.sweep.job import Configs
+
+
+def test_a_run_config_varied_in_place_is_the_composed_one():
+    base = ["corridor.lanes=2", "demand.pc=0.1", "policy.names=[dynamic]", "solver=auto"]
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+
+        def composed(overrides):
+            return compose(config_name="config", overrides=overrides)
+
+        configs = Configs(composed(base), base, ["demand", "solver", "corridor", "policy"],
+                          config_name="config")  # fmt: skip
+        for run in (
+            ["corridor.lanes=6", "demand.pc=0.1", "policy.names=[dynamic]", "solver=auto"],
+            ["corridor.lanes=6", "demand.pc=0.3", "policy.names=[dynamic,greedy]", "solver=auto"],
+            ["corridor.lanes=4", "demand.pc=0.3", "policy.names=[dynamic]", "solver=dp"],  # group
+            ["corridor.lanes=2", "demand.pc=0.1", "policy.names=[dynamic]", "solver=auto"],
+        ):
+            varied = OmegaConf.to_yaml(configs(run), resolve=True)
+            assert varied == OmegaConf.to_yaml(composed(run), resolve=True), run
+            assert records.config_hash(configs(run)) == records.config_hash(composed(run))
+
+
+GRID = {"grid": "abc", "runs": 4, "swept": ["corridor.lanes"]}
+
+
+def test_two_sweeps_in_the_same_second_take_two_folders(tmp_path):
+    stamp = tmp_path / "12-00-00"
+    first = folders.claim(stamp, timestamped=True, grid=GRID, resume=False)
+    second = folders.claim(stamp, timestamped=True, grid=GRID, resume=False)
+    assert (first, second) == (stamp, tmp_path / "12-00-00-2")
+    assert json.loads((second / ".sweep.json").read_text())["grid"] == "abc"
+
+
+def test_a_named_folder_resumes_its_own_grid_and_refuses_another(tmp_path):
+    folder = tmp_path / "named"
+    assert folders.claim(folder, False, GRID, resume=False) == folder
+    with pytest.raises(GridError, match=r"in use by a running sweep \(pid \d+ on "):
+        folders.claim(folder, False, GRID, resume=False)  # this process holds it
+    folders.release(folder)
+    assert folders.claim(folder, False, GRID, resume=False) == folder  # same grid: resumed
+    folders.release(folder)
+    other = {**GRID, "grid": "def"}
+    with pytest.raises(GridError) as err:
+        folders.claim(folder, False, other, resume=False)
+    assert str(err.value) == (
+        f"hydra.sweep.dir={folder}: holds a different sweep (4 runs over corridor.lanes); "
+        "choose another folder, or add hydra.sweeper.resume=true to run this grid into it "
+        "(runs with the same overrides are kept)"
+    )
+    assert folders.claim(folder, False, other, resume=True) == folder
+    folders.release(folder)
+    # a lock left by a sweep that is gone is taken over
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    (folder / ".sweep.lock").write_text(json.dumps({"pid": int(dead.stdout), "host": folders.HOST}))
+    assert folders.claim(folder, False, other, resume=False) == folder
+
+
+def finished_run(outdir, digest="h1"):
+    outdir.mkdir(parents=True)
+    pd.DataFrame({"a": range(100)}).to_parquet(outdir / "metrics.parquet")
+    files = {"metrics.parquet": records.file_digest(outdir / "metrics.parquet")}
+    record = {"status": "ok", "config_hash": digest, "files": files, "overrides": ["x=1"],
+              "source": records.source_digest()}  # fmt: skip
+    records.write_record(outdir, record)
+
+
+def test_a_truncated_or_corrupt_run_file_is_never_complete_and_never_crashes(tmp_path):
+    run = tmp_path / "0"
+    finished_run(run)
+    assert records.is_complete(run, "h1") and records.is_complete(run, overrides=["x=1"])
+    assert not records.is_complete(run, "h2") and not records.is_complete(run, overrides=["x=2"])
+    table = run / "metrics.parquet"
+    whole = table.read_bytes()
+    table.write_bytes(whole[: len(whole) // 2])  # truncated
+    assert not records.is_complete(run, "h1")
+    table.write_bytes(whole[:-9] + b"corrupt!!")  # same size, other bytes
+    assert not records.is_complete(run, "h1")
+    table.write_bytes(whole)
+    record = (run / "run.json").read_text()
+    for broken in (record[: len(record) // 2], "\x00\xff garbage", "[1, 2]", ""):
+        (run / "run.json").write_text(broken, encoding="latin-1")
+        assert records.read_record(run) is None and not records.is_complete(run, "h1")
+    (run / "run.json").unlink()
+    assert not records.is_complete(run, "h1")
+
+
+def test_the_progress_line_counts_and_estimates_from_the_runs_that_ran():
+    out = io.StringIO()
+    display = progress.Display(total=10, before=2, mode="lines", out=out)
+    display.started = time.monotonic() - 30  # 30 s in, 2 runs skipped before the launch
+    assert display.text(["skipped", "skipped", "ok", "ok", "failed"]) == (
+        "5/10 runs, 1 failed, 2 skipped, 0:00:30 elapsed, ETA 0:00:50"
+    )  # 3 runs in 30 s: 5 more take 50 s
+    for done in range(1, 11):
+        display.show(["ok"] * done)
+    lines = out.getvalue().splitlines()
+    assert len(lines) == 10 and lines[-1].startswith("[sweep] 10/10 runs, ")
+    assert lines[-1].endswith("ETA 0:00:00")
+    bar = io.StringIO()
+    progress.Display(total=4, before=0, mode="bar", out=bar).show(["ok", "ok"], final=True)
+    assert bar.getvalue().startswith("\r[sweep] [############------------] 2/4 runs")
+    quiet = io.StringIO()
+    progress.Display(4, 0, "quiet", quiet).show(["ok"], final=True)
+    assert quiet.getvalue() == "" and progress.mode_for(quiet=True) == "quiet"
+
+
+def test_t_quantiles_match_the_table_and_the_expansion_beyond_it():
+    from uamdac.replicates import t975
+
+    assert t975(1) == 12.7062 and t975(9) == 2.2622 and t975(30) == 2.0423
+    for df, exact in ((40, 2.0211), (60, 2.0003), (120, 1.9799), (1e9, 1.9600)):
+        assert abs(t975(df) - exact) < 2e-4, df
+    assert np.isnan(t975(0))
+
+
+def test_the_replication_summary_is_mean_std_n_and_a_t_interval():
+    rows = []
+    for run, (lanes, seed, served) in enumerate(
+        [(2, 1, 10.0), (2, 2, 12.0), (2, 3, 17.0), (4, 1, 20.0), (4, 2, 20.0), (4, 3, 20.0)]
+    ):
+        rows.append({"run": run, "corridor.lanes": lanes, "demand.seed": seed, "mode": "m",
+                     "policy": "dynamic", "corridor": "A-B", "status": "optimal",
+                     "served": served, "solve_seconds": 0.1})  # fmt: skip
+    results = pd.DataFrame(rows)
+    results.attrs["swept"] = ["corridor.lanes", "demand.seed"]
+    assert replicate_keys(results.attrs["swept"], None) == ["demand.seed"]
+    assert replicate_keys(results.attrs["swept"], ["corridor.lanes"]) == ["corridor.lanes"]
+    table = summary(results, ["demand.seed"])
+    assert list(table.columns) == ["corridor.lanes", "mode", "policy", "corridor", "metric",
+                                   "mean", "std", "n", "ci_low", "ci_high"]  # fmt: skip
+    assert set(table["metric"]) == {"served"}  # timings and settings are not outcomes
+    two = table[table["corridor.lanes"] == 2].iloc[0]
+    std = np.std([10, 12, 17], ddof=1)  # 3.6056
+    assert two["mean"] == 13 and two["n"] == 3 and two["std"] == pytest.approx(std)
+    half = 4.3027 * std / np.sqrt(3)  # t(0.975, 2) = 4.3027
+    assert (two["ci_low"], two["ci_high"]) == pytest.approx((13 - half, 13 + half))
+    four = table[table["corridor.lanes"] == 4].iloc[0]
+    assert four["std"] == 0 and four["ci_low"] == four["ci_high"] == 20
+
+
+FORBIDDEN = [
+    (re.compile(r"\bhydra\._internal\b"), "a private Hydra module"),
+    (re.compile(r"\bomegaconf\._\w"), "a private OmegaConf module"),
+    (re.compile(r"^\s*(?:hydra|omegaconf|OmegaConf|ConfigLoaderImpl|HydraConfig|GlobalHydra|"
+                r"ConfigStore|DictConfig|ListConfig|Override|OverridesParser)\b[\w.]*\.\w+\s*=[^=]"),
+     "an assignment to a Hydra or OmegaConf attribute"),
+    (re.compile(r"\bsetattr\(\s*(?:hydra|omegaconf|OmegaConf|ConfigLoaderImpl)"),
+     "a setattr on Hydra or OmegaConf"),
+]  # fmt: skip
+
+
+def test_the_package_and_its_plugins_use_public_hydra_and_omegaconf_only():
+    offences = []
+    for path in sorted([*(ROOT / "uamdac").rglob("*.py"), *(ROOT / "hydra_plugins").rglob("*.py")]):
+        for number, line in enumerate(path.read_text().splitlines(), 1):
+            offences += [f"{path.relative_to(ROOT)}:{number}: {what}: {line.strip()}"
+                         for pattern, what in FORBIDDEN if pattern.search(line)]  # fmt: skip
+    assert offences == []
+    assert FORBIDDEN[2][0].search("ConfigLoaderImpl._apply_overrides_to_config = x")  # can fail
+
+
+def test_importing_the_light_modules_loads_neither_pyomo_nor_matplotlib():
+    code = (
+        "import sys, uamdac\n"
+        "light = sorted(m for m in sys.modules if m.split('.')[0] in "
+        "('pandas', 'hydra', 'pyomo', 'matplotlib'))\n"
+        "import uamdac.evaluate, uamdac.demand, uamdac.plots, uamdac.sweep.gather, "
+        "uamdac.sweep.job, uamdac.sweep.grid, hydra_plugins.uamdac_sweeper.sweeper\n"
+        "print(light, any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, check=True)  # fmt: skip
+    assert proc.stdout.splitlines()[0] == "[] False"  # import uamdac alone loads none of them
+    code = "import sys, uamdac.sweep.gather, uamdac.sweep.job; print('matplotlib' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
+                          text=True, check=True)  # fmt: skip
+    assert proc.stdout.strip() == "False"
