@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import signal
 import subprocess
 import sys
@@ -130,40 +131,188 @@ def test_a_declared_sweep_runs_without_dash_m_and_the_command_line_narrows_it(tm
     assert results.attrs["figures"]["y"] == "policy"
 
 
+def test_a_sweep_refuses_a_folder_of_another_grid_and_a_grid_over_the_limit(four_runs, tmp_path):
+    sweep, _ = four_runs
+    proc = uamdac("-m", "corridor.lanes=2,6", f"hydra.sweep.dir={sweep}")
+    assert proc.returncode == 2
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith(f"uamdac: error: hydra.sweep.dir={sweep}: holds a different sweep "
+                           "(4 runs over corridor.lanes, policy.c_s); ")  # fmt: skip
+    big = tmp_path / "big"
+    proc = uamdac("-m", "demand.seed=1:1000", "corridor.lanes=1:20", f"hydra.sweep.dir={big}")
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        "uamdac: error: the grid has 20,000 runs (1000 demand.seed × 20 corridor.lanes), more "
+        "than hydra.sweeper.max_runs=10,000; narrow it, or raise the limit with "
+        "hydra.sweeper.max_runs=N"
+    )
+    assert not big.exists()
+    single = uamdac("corridor.lanes=2:4")
+    assert single.returncode == 2
+    assert single.stderr.strip() == (
+        "uamdac: error: corridor.lanes=2:4: a colon range sweeps several runs; add -m "
+        "(python -m uamdac -m corridor.lanes=2:4 ...)"
+    )
+
+
+def test_the_same_sweep_again_resumes_its_folder_and_quiet_prints_nothing(four_runs):
+    sweep, _ = four_runs
+    before = pd.read_parquet(sweep / "results.parquet")
+    proc = uamdac("-m", "corridor.lanes=2,4", "policy.c_s=0.1:0.3:0.2", "--quiet",
+                  "policy.names=[dynamic,greedy]", f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "" and proc.stderr == ""
+    pd.testing.assert_frame_equal(pd.read_parquet(sweep / "results.parquet"), before)
+
+
+def test_the_api_runs_what_a_sweep_runs(four_runs, tmp_path):
+    import uamdac
+
+    sweep, _ = four_runs
+    tables = uamdac.run(["corridor.lanes=2", "policy.c_s=0.1", "policy.names=[dynamic,greedy]"])
+    assert {"passengers", "trips", "flights"} <= set(tables.extra)
+    tables.metrics.to_parquet(tmp_path / "api.parquet")
+    drop = [
+        "build_seconds",
+        "solve_seconds",
+        "solver.workers",
+    ]  # timings; 2 workers alone, 1 in a sweep
+    ours = pd.read_parquet(tmp_path / "api.parquet").drop(columns=drop)
+    theirs = pd.read_parquet(sweep / "0" / "metrics.parquet").drop(columns=drop)
+    pd.testing.assert_frame_equal(ours, theirs)
+    assert len(tables.schedule) and len(tables.demand)
+
+
 def sweep_command(sweep: Path) -> list[str]:
-    return [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2:7", "policy.names=[dynamic]",
-            f"hydra.sweep.dir={sweep}"]  # fmt: skip
+    return [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2:11",
+            "policy.names=[dynamic,rolling]", f"hydra.sweep.dir={sweep}"]  # fmt: skip
 
 
 def comparable(results: pd.DataFrame) -> pd.DataFrame:
     return results.drop(columns=TIMINGS).sort_values(["run", "policy"]).reset_index(drop=True)
 
 
+def descendants(pid: int) -> list[int]:
+    """Every process below ``pid`` (from /proc)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            parent = int(stat.read_text().rsplit(")", 1)[1].split()[1])
+        except (OSError, IndexError, ValueError):
+            continue
+        children.setdefault(parent, []).append(int(stat.parent.name))
+    out, todo = [], [pid]
+    while todo:
+        kids = children.get(todo.pop(), [])
+        out += kids
+        todo += kids
+    return out
+
+
+def running(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return False
+    return state != "Z"
+
+
+def wait_for_runs(folder: Path, count: int) -> None:
+    deadline = time.monotonic() + 300
+    while len(list(folder.glob("*/run.json"))) < count and time.monotonic() < deadline:
+        time.sleep(0.05)
+
+
 @pytest.mark.slow
-def test_a_killed_sweep_resumes_to_the_uninterrupted_result(tmp_path):
+def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same_result(tmp_path):
     whole = tmp_path / "whole"
     subprocess.run(sweep_command(whole), cwd=ROOT, check=True, capture_output=True, timeout=600)
 
     resumed = tmp_path / "resumed"
     proc = subprocess.Popen(sweep_command(resumed), cwd=ROOT, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)  # fmt: skip
-    deadline = time.monotonic() + 300
-    while len(list(resumed.glob("*/run.json"))) < 2 and time.monotonic() < deadline:
-        time.sleep(0.05)
-    os.killpg(proc.pid, signal.SIGKILL)  # the sweep and its workers, mid-way
+    wait_for_runs(resumed, 1)
+    workers = descendants(proc.pid)
+    assert workers
+    os.kill(proc.pid, signal.SIGKILL)  # the parent only, mid-way
     proc.wait()
+    deadline = time.monotonic() + 5
+    while any(running(p) for p in workers) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not [p for p in workers if running(p)], "workers outlived the killed sweep"
     finished = len(list(resumed.glob("*/run.json")))
-    assert 2 <= finished < 6 and not (resumed / "results.parquet").exists()
+    assert 1 <= finished < 10 and not (resumed / "results.parquet").exists()
+
+    # Ctrl-C, as a terminal sends it: SIGINT to the whole process group
+    proc = subprocess.Popen(sweep_command(resumed), cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    wait_for_runs(resumed, finished + 1)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, stderr = proc.communicate(timeout=60)
+    assert proc.returncode == 130, stderr
+    (line,) = stderr.strip().splitlines()
+    assert re.fullmatch(rf"uamdac: interrupted: \d of 10 runs ended in {re.escape(str(resumed))}; "
+                        rf"run the same command with hydra.sweep.dir={re.escape(str(resumed))} "
+                        r"to resume", line), line  # fmt: skip
 
     again = subprocess.run(sweep_command(resumed), cwd=ROOT, capture_output=True, text=True,
                            timeout=600)  # fmt: skip
     assert again.returncode == 0, again.stderr
     skipped = re.search(r"\((\d+) ok, (\d+) of them skipped as already complete", again.stdout)
-    assert skipped and skipped.group(1) == "6" and int(skipped.group(2)) >= 2, again.stdout
+    assert skipped and skipped.group(1) == "10" and int(skipped.group(2)) >= 2, again.stdout
     pd.testing.assert_frame_equal(
         comparable(pd.read_parquet(resumed / "results.parquet")),
         comparable(pd.read_parquet(whole / "results.parquet")),
     )
+
+
+@pytest.mark.slow
+def test_a_resume_reruns_broken_runs_and_an_unwritable_run_folder_fails_alone(tmp_path):
+    sweep = tmp_path / "broken"
+    command = ("-m", "corridor.lanes=2,4,6", "policy.names=[dynamic]", f"hydra.sweep.dir={sweep}")
+    assert uamdac(*command).returncode == 0
+    whole = pd.read_parquet(sweep / "results.parquet")
+    table = sweep / "0" / "metrics.parquet"
+    table.write_bytes(table.read_bytes()[:200])  # a truncated table
+    (sweep / "1" / "run.json").write_text('{"status": "ok", "config_ha')  # a truncated record
+    shutil.rmtree(sweep / "2")
+    (sweep / "2").write_text("a file where the run's folder goes")  # run 2 cannot be written
+    proc = uamdac(*command)
+    assert proc.returncode == 1, proc.stderr
+    assert "(2 ok, 0 of them skipped as already complete, 1 failed)" in proc.stdout
+    assert proc.stderr.startswith("uamdac: error: 1 of 3 runs failed (runs 2); ")
+    results = pd.read_parquet(sweep / "results.parquet")
+    failed = results[results["status"] == "failed"]
+    assert failed["run"].tolist() == [2] and failed["corridor.lanes"].tolist() == [6]
+    assert failed["error"].item().startswith(f"{sweep / '2'}: cannot write the run's folder")
+    (sweep / "2").unlink()
+    proc = uamdac(*command)
+    assert proc.returncode == 0, proc.stderr
+    assert "(3 ok, 2 of them skipped as already complete, 0 failed)" in proc.stdout
+    pd.testing.assert_frame_equal(
+        comparable(pd.read_parquet(sweep / "results.parquet")), comparable(whole)
+    )
+
+
+@pytest.mark.slow
+def test_replicated_seeds_give_a_summary_and_figures_with_intervals(tmp_path):
+    sweep = tmp_path / "seeds"
+    proc = uamdac("-m", "sweep=replicates", "corridor.lanes=2,6", "demand.seed=1:3",
+                  f"hydra.sweep.dir={sweep}")  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    assert f"summary: {sweep / 'summary.parquet'} (mean, std, n, 95 % CI over demand.seed)" in (
+        proc.stdout
+    )
+    table = pd.read_parquet(sweep / "summary.parquet")
+    results = pd.read_parquet(sweep / "results.parquet")
+    served = table[(table["metric"] == "passengers_served") & (table["mode"] == "as_scheduled")]
+    assert served["n"].tolist() == [3, 3] and served["corridor.lanes"].tolist() == [2, 6]
+    rows = results[results["mode"] == "as_scheduled"]
+    expected = rows.groupby("corridor.lanes")["passengers_served"].agg(["mean", "std"])
+    assert served["mean"].tolist() == pytest.approx(expected["mean"].tolist())
+    assert served["std"].tolist() == pytest.approx(expected["std"].tolist())
+    assert (served["ci_low"] < served["mean"]).all() and (served["mean"] < served["ci_high"]).all()
+    assert (sweep / "sweep_lines.png").stat().st_size > 10_000
 
 
 @pytest.mark.slow

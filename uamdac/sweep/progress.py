@@ -111,7 +111,7 @@ def watch(sweep_dir: Path, total: int, mode: str, every: float = 0.25) -> Iterat
     returns when all have ended)."""
     display = Display(total, len(ended(sweep_dir)), mode)
     stop = threading.Event()
-    shown = [-1]
+    shown = [-1 if mode == "bar" else display.before]  # lines: from the first run that ends
 
     def report(final: bool = False) -> None:
         statuses = [e.get("status", "?") for e in ended(sweep_dir).values()]
@@ -123,7 +123,8 @@ def watch(sweep_dir: Path, total: int, mode: str, every: float = 0.25) -> Iterat
         while not stop.wait(every):
             report()
 
-    report()
+    if mode == "bar":
+        report()
     thread = threading.Thread(target=loop, name="sweep-progress", daemon=True)
     thread.start()
     try:
