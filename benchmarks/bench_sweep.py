@@ -1,12 +1,15 @@
-"""The paper's 40-point sensitivity sweep end to end, through the real command line (Hydra's
-multirun, the joblib launcher on 2 workers, the gather and the sweep figures): wall seconds
-against the sum of the runs' solve seconds, and the ratio wall / (sum of solve seconds / 2
-workers) — 1 would mean the two workers did nothing but solve.
+"""The sweep engine's cost against its runs' cost, in one run of ``make bench``.
 
-It runs twice: with the default ``solver=auto`` (the exact DP, ~1 ms a solve, so the ratio
-measures Hydra's and the pipeline's overhead against almost nothing) and with
-``solver=highs`` (~0.1 s a solve, the ratio the sweep machinery was tuned against). Each
-repeat is a whole sweep (20-40 s), so at most 2 per solver.
+* The card command ``python -m uamdac -m corridor.lanes=2,4,6,8,10 demand.pc=0.1:0.8`` (40
+  runs, the default policies, 2 joblib workers), wall seconds from the shell;
+* the same 40 points one after another through ``uamdac.run`` in one fresh process (each
+  call composes its config, loads its demand and scores every policy), wall seconds;
+* their ratio, which the issue asks to be at most 0.5 (2 workers alone would give 0.5 if the
+  sweep did what the loop does; sharing demand and composing once per job go below it);
+* the same sweep run again into its folder: every run complete, all skipped.
+
+Each repeat is a whole sweep and a whole loop (~15 s and ~30 s), so at most 2 repeats; the two
+are measured alternately so that a busy machine weighs on both alike.
 """
 
 from __future__ import annotations
@@ -18,57 +21,45 @@ import tempfile
 import time
 from pathlib import Path
 
-import pandas as pd
-
 from benchmarks import Row
 
 ROOT = Path(__file__).resolve().parents[1]
-WORKERS = 2
-RUNS = 40
+LANES = (2, 4, 6, 8, 10)
+PC = ("0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8")
+CARD = ["-m", "corridor.lanes=2,4,6,8,10", "demand.pc=0.1:0.8"]
+LOOP = (
+    "import uamdac\n"
+    f"for lanes in {LANES}:\n"
+    f"    for pc in {PC}:\n"
+    "        uamdac.run([f'corridor.lanes={lanes}', f'demand.pc={pc}'])\n"
+)
 
 
-def sweep(args: list[str], folder: Path) -> float:
+def timed(command: list[str]) -> float:
     started = time.perf_counter()
-    command = [sys.executable, "-m", "uamdac", "sweep=sensitivity", *args,
-               f"hydra.sweep.dir={folder}"]  # fmt: skip
     subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
     return time.perf_counter() - started
 
 
-def measure(solver: str, repeats: int) -> list[Row]:
-    walls, solves, resumes = [], [], []
+def run(repeats: int) -> list[Row]:
+    sweeps, loops, resumes = [], [], []
     for _ in range(max(1, min(repeats, 2))):
         with tempfile.TemporaryDirectory() as tmp:
-            folder = Path(tmp) / "sweep"
-            walls.append(sweep([f"solver={solver}"], folder))
-            results = pd.read_parquet(folder / "results.parquet")
-            # both evaluation modes repeat a run's solve seconds: count each run once
-            solves.append(
-                float(results.loc[results["mode"] == "as_scheduled", "solve_seconds"].sum())
-            )
-            resumes.append(sweep([f"solver={solver}"], folder))  # every run complete: all skipped
-    wall, solve = statistics.median(walls), statistics.median(solves)
-    section = f"40-point sweep, solver={solver}"
+            command = [sys.executable, "-m", "uamdac", *CARD, f"hydra.sweep.dir={tmp}/card"]
+            sweeps.append(timed(command))
+            resumes.append(timed(command))  # every run complete: all skipped
+        loops.append(timed([sys.executable, "-c", LOOP]))
+    sweep, loop = statistics.median(sweeps), statistics.median(loops)
+    section = "card sweep (40 runs, default policies)"
     return [
-        Row(section, "wall seconds", wall, "s", f"median of {len(walls)}, 2 workers"),
-        Row(section, "sum of the runs' solve seconds", solve, "s"),
-        Row(
-            section,
-            "wall / (solve sum / 2)",
-            wall / (solve / WORKERS),
-            "x",
-            "1 = both workers only solving",
-        ),
-        Row(section, "wall per run x 2 workers", wall * WORKERS / RUNS, "s", "cost of one run"),
+        Row(section, "sweep wall seconds", sweep, "s", f"median of {len(sweeps)}, 2 workers"),
+        Row(section, "40 x uamdac.run in one process", loop, "s", "the same points, one by one"),
+        Row(section, "sweep / loop", sweep / loop, "x", "the issue's bar: <= 0.5"),
         Row(
             section,
             "resume of the finished sweep",
             statistics.median(resumes),
             "s",
             "every run skipped",
-        ),
+        ),  # fmt: skip
     ]
-
-
-def run(repeats: int) -> list[Row]:
-    return [*measure("auto", repeats), *measure("highs", repeats)]

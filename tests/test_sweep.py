@@ -123,8 +123,11 @@ def test_a_malformed_range_stops_before_any_job(tmp_path):
 def test_a_declared_sweep_runs_without_dash_m_and_the_command_line_narrows_it(tmp_path):
     sweep = tmp_path / "flush"
     proc = uamdac("sweep=flush", "corridor.tau=0,3", "policy.names=[dynamic,greedy]",
-                  f"hydra.sweep.dir={sweep}")  # fmt: skip
+                  f"hydra.sweep.dir={sweep}", "--verbose")  # fmt: skip
     assert proc.returncode == 0, proc.stderr
+    # --verbose lists every run's overrides, and the launcher's own lines
+    assert "#1 : corridor.tau=3 sweep=flush policy.names=[dynamic,greedy]" in proc.stdout
+    assert "Joblib.Parallel(n_jobs=2," in proc.stdout + proc.stderr
     results = pd.read_parquet(sweep / "results.parquet")
     assert sorted(results["corridor.tau"].unique()) == [0, 3]
     assert len(results) == 2 * 2 * 2  # runs x policies x evaluation modes

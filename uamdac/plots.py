@@ -512,7 +512,8 @@ def write_sweep_figures(
         raise UamdacError("no swept key to draw against: choose one with --x")
     finished = results[results["status"] != "failed"]
     several = finished["policy"].nunique() > 1
-    rest = [k for k in swept if k != x]
+    replicate = results.attrs.get("replicate", [])  # averaged over, never an axis by default
+    rest = [k for k in swept if k != x and k not in replicate]
     y = y or spec.get("y") or (rest[0] if rest else ("policy" if several else None))
     metrics = metric_columns(results, metrics or spec.get("metrics") or SENSITIVITY_METRICS)
     policy = policy or spec.get("policy")
