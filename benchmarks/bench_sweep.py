@@ -61,5 +61,5 @@ def run(repeats: int) -> list[Row]:
             statistics.median(resumes),
             "s",
             "every run skipped",
-        ),  # fmt: skip
+        ),
     ]
