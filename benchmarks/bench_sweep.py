@@ -6,6 +6,10 @@
   call composes its config, loads its demand and scores every policy), wall seconds;
 * their ratio, which the issue asks to be at most 0.5 (2 workers alone would give 0.5 if the
   sweep did what the loop does; sharing demand and composing once per job go below it);
+* the same sweep on one worker (``hydra.launcher.n_jobs=1``: joblib then runs the jobs in the
+  sweep's own process, so every CPU second is counted), against the loop in wall and CPU
+  seconds: the engine's own cost, whatever share of the two cores other work leaves it (the
+  2-worker wall ratio depends on that share);
 * the same sweep run again into its folder: every run complete, all skipped.
 
 Each repeat is a whole sweep and a whole loop (~15 s and ~30 s), so at most 2 repeats; the two
@@ -14,6 +18,7 @@ are measured alternately so that a busy machine weighs on both alike.
 
 from __future__ import annotations
 
+import resource
 import statistics
 import subprocess
 import sys
@@ -35,31 +40,50 @@ LOOP = (
 )
 
 
-def timed(command: list[str]) -> float:
-    started = time.perf_counter()
+def cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed(command: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds of ``command`` (its waited-for processes included)."""
+    started, cpu_started = time.perf_counter(), cpu()
     subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
-    return time.perf_counter() - started
+    return time.perf_counter() - started, cpu() - cpu_started
 
 
 def run(repeats: int) -> list[Row]:
-    sweeps, loops, resumes = [], [], []
+    sweeps, singles, loops, resumes = [], [], [], []
     for _ in range(max(1, min(repeats, 2))):
         with tempfile.TemporaryDirectory() as tmp:
             command = [sys.executable, "-m", "uamdac", *CARD, f"hydra.sweep.dir={tmp}/card"]
-            sweeps.append(timed(command))
-            resumes.append(timed(command))  # every run complete: all skipped
+            sweeps.append(timed(command)[0])
+            resumes.append(timed(command)[0])  # every run complete: all skipped
+            singles.append(timed([*command[:-1], f"hydra.sweep.dir={tmp}/one",
+                                  "hydra.launcher.n_jobs=1"]))  # fmt: skip
         loops.append(timed([sys.executable, "-c", LOOP]))
-    sweep, loop = statistics.median(sweeps), statistics.median(loops)
+    sweep = statistics.median(sweeps)
+    loop, loop_cpu = (statistics.median(x) for x in zip(*loops, strict=True))
+    single, single_cpu = (statistics.median(x) for x in zip(*singles, strict=True))
     section = "card sweep (40 runs, default policies)"
     return [
         Row(section, "sweep wall seconds", sweep, "s", f"median of {len(sweeps)}, 2 workers"),
         Row(section, "40 x uamdac.run in one process", loop, "s", "the same points, one by one"),
         Row(section, "sweep / loop", sweep / loop, "x", "the issue's bar: <= 0.5"),
+        Row(section, "sweep on 1 worker, wall", single, "s", "in the sweep's own process"),
+        Row(section, "1-worker sweep / loop, wall", single / loop, "x", "the engine's own cost"),
+        Row(
+            section,
+            "1-worker sweep / loop, CPU",
+            single_cpu / loop_cpu,
+            "x",
+            f"{single_cpu:.1f} s against {loop_cpu:.1f} s",
+        ),  # fmt: skip
         Row(
             section,
             "resume of the finished sweep",
             statistics.median(resumes),
             "s",
             "every run skipped",
-        ),
+        ),  # fmt: skip
     ]

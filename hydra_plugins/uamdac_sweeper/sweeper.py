@@ -13,9 +13,12 @@ included), ``summary.parquet`` over replicate keys, and the sweep figures
 Hydra imports this module in every process it starts, so it imports nothing heavy.
 """
 
+import contextlib
 import copy
+import importlib
 import logging
 import os
+import threading
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -88,6 +91,13 @@ class UamdacSweeperConf:
 ConfigStore.instance().store(
     group="hydra/sweeper", name="uamdac", node=UamdacSweeperConf, provider="uamdac"
 )
+
+
+def _preload() -> None:
+    """Import the table and figure stack (pandas, pyarrow, matplotlib: ~1.5 s)."""
+    with contextlib.suppress(Exception):
+        importlib.import_module("uamdac.sweep.gather")
+        importlib.import_module("uamdac.plots")
 
 
 def _quote(text: str) -> str:
@@ -215,6 +225,8 @@ class UamdacSweeper(Sweeper):
             self.say(f"[sweep] {len(runs)} runs ({len(runs) - len(todo)} complete already) in "
                      f"{len(jobs)} jobs on {self.workers()} workers{where}")  # fmt: skip
             mode = progress.mode_for(self.quiet)
+            # the parent only waits while the jobs run: load what gathering and drawing need
+            threading.Thread(target=_preload, name="sweep-preload", daemon=True).start()
             with progress.watch(sweep_dir, len(runs), mode):
                 returns = self.launcher.launch(launched, initial_job_idx=0) if launched else []
             outcomes = {n: o for n, o in progress.ended(sweep_dir).items()}

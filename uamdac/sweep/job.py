@@ -156,7 +156,12 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
 
     outdir = sweep_dir / str(num)
     started = time.perf_counter()
-    text = OmegaConf.to_yaml(cfg, resolve=True)
+    try:
+        text = OmegaConf.to_yaml(cfg, resolve=True)
+    except Exception as exc:  # e.g. an interpolation that does not resolve
+        message = one_line(exc)
+        progress.mark(sweep_dir, num, "failed", message)
+        return {"run": num, "status": "failed", "error": message}
     digest = records.config_hash(text)
     if records.is_complete(outdir, digest):
         progress.mark(sweep_dir, num, "skipped")
