@@ -78,12 +78,12 @@ def run(repeats: int) -> list[Row]:
             single_cpu / loop_cpu,
             "x",
             f"{single_cpu:.1f} s against {loop_cpu:.1f} s",
-        ),  # fmt: skip
+        ),
         Row(
             section,
             "resume of the finished sweep",
             statistics.median(resumes),
             "s",
             "every run skipped",
-        ),  # fmt: skip
+        ),
     ]
