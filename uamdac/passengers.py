@@ -79,10 +79,10 @@ def passenger_outcomes(
     if dispatch.spill_counts_wait:
         gave_up_at = horizon.start_minute + (boarding["leave_slot"] + 1) * horizon.slot_minutes
         lost[who] = (gave_up_at - boarding["arrival_minute"]).to_numpy()
-    dispatch_reason = np.full(n, "", dtype=object)
-    dispatch_reason[who] = boarding["spill_reason"].to_numpy()
-
-    direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
+    if table:  # the per-passenger columns, built only for the table
+        dispatch_reason = np.full(n, "", dtype=object)
+        dispatch_reason[who] = boarding["spill_reason"].to_numpy()
+        direction = (trips["origin_region"] + "->" + trips["destination_region"]).to_numpy()
 
     rejections = rejected_flights(itinerary.flights, schedule)
     frames, rows = [], []
@@ -100,8 +100,8 @@ def passenger_outcomes(
             uam + waited * horizon.slot_minutes,
             drive + np.where(outcome == NOT_CAPTURED, 0.0, lost),
         )
-        reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
         if table:
+            reason = np.where(outcome == SPILLED_CORRIDOR, "corridor", dispatch_reason)
             frames.append(
                 pd.DataFrame(
                     {

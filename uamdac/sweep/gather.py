@@ -57,8 +57,9 @@ def override_columns(overrides: Sequence[str]) -> dict[str, Any]:
 
 def gather(sweep_dir: Path, runs: Sequence[Run], outcomes: dict[int, dict[str, Any]],
            swept: Sequence[str]) -> pd.DataFrame:  # fmt: skip
-    """One table of every run of the grid: each complete run's metrics rows, or one
-    ``status=failed`` row with its error and config values."""
+    """One table of every run of the grid: each complete run's metrics rows (as its job
+    returned them, else read from its folder), or one ``status=failed`` row with its error and
+    config values."""
     frames = []
     for num, overrides in runs:
         outdir = sweep_dir / str(num)
@@ -69,10 +70,13 @@ def gather(sweep_dir: Path, runs: Sequence[Run], outcomes: dict[int, dict[str, A
             "config_hash": record.get("config_hash"),
             "run_seconds": record.get("seconds"),
         }
-        error = (outcomes.get(num) or {}).get("error") or record.get("error")
+        outcome = outcomes.get(num) or {}
+        error = outcome.get("error") or record.get("error")
         if record.get("status") == "ok" and records.files_intact(outdir, record.get("files")):
             try:
-                metrics = pd.read_parquet(outdir / "metrics.parquet")
+                metrics = outcome.get("metrics")
+                if metrics is None:  # a run skipped as complete, or from a file-based launcher
+                    metrics = pd.read_parquet(outdir / "metrics.parquet")
                 frames.append(metrics.assign(**run, error=None))
                 continue
             except Exception as exc:  # a file changed after its digest was taken

@@ -204,7 +204,8 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
             "demand": "shared" if was_shared else "loaded"})  # fmt: skip
         log.info("finished in %.2f s:\n%s", seconds, format_summary(tables.summary))
     progress.mark(sweep_dir, num, "ok")
-    return {"run": num, "status": "ok", "error": None}
+    # the launcher hands this back to the sweep's parent, which then need not read it again
+    return {"run": num, "status": "ok", "error": None, "metrics": tables.metrics}
 
 
 def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
