@@ -254,7 +254,7 @@ def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     (line,) = stderr.strip().splitlines()
-    assert re.fullmatch(rf"uamdac: interrupted: \d of 10 runs ended in {re.escape(str(resumed))}; "
+    assert re.fullmatch(rf"uamdac: interrupted: \d+ of 10 runs ended in {re.escape(str(resumed))}; "
                         rf"run the same command with hydra.sweep.dir={re.escape(str(resumed))} "
                         r"to resume", line), line  # fmt: skip
 
