@@ -116,6 +116,8 @@ def test_the_progress_line_counts_and_estimates_from_the_runs_that_ran():
     assert display.text(["skipped", "skipped", "ok", "ok", "failed"]) == (
         "5/10 runs, 1 failed, 2 skipped, 0:00:30 elapsed, ETA 0:00:50"
     )  # 3 runs in 30 s: 5 more take 50 s
+    display.saw(12.0)  # ...but the first run began 12 s ago: 30 s included the start-up
+    assert display.text(["skipped", "skipped", "ok", "ok", "failed"]).endswith("ETA 0:00:20")
     for done in range(1, 11):
         display.show(["ok"] * done)
     lines = out.getvalue().splitlines()

@@ -195,7 +195,7 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
                     "status": "failed", "config_hash": digest, "error": message,
                     "seconds": time.perf_counter() - started, "overrides": list(overrides),
                     "config": config_values(cfg)})  # fmt: skip
-            progress.mark(sweep_dir, num, "failed", message)
+            progress.mark(sweep_dir, num, "failed", message, time.perf_counter() - started)
             return {"run": num, "status": "failed", "error": message}
         seconds = time.perf_counter() - started
         records.write_record(outdir, {
@@ -203,7 +203,7 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
             "files": files, "overrides": list(overrides), "source": records.source_digest(),
             "demand": "shared" if was_shared else "loaded"})  # fmt: skip
         log.info("finished in %.2f s:\n%s", seconds, format_summary(tables.summary))
-    progress.mark(sweep_dir, num, "ok")
+    progress.mark(sweep_dir, num, "ok", seconds=seconds)
     # the launcher hands this back to the sweep's parent, which then need not read it again
     return {"run": num, "status": "ok", "error": None, "metrics": tables.metrics}
 

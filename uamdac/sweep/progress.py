@@ -28,11 +28,14 @@ def reset(sweep_dir: Path) -> None:
     (sweep_dir / PROGRESS).mkdir(parents=True)
 
 
-def mark(sweep_dir: Path, run: int, status: str, error: str | None = None) -> None:
-    """Record that ``run`` ended: ``ok``, ``skipped`` or ``failed`` (with its error line)."""
+def mark(sweep_dir: Path, run: int, status: str, error: str | None = None,
+         seconds: float | None = None) -> None:  # fmt: skip
+    """Record that ``run`` ended: ``ok``, ``skipped`` or ``failed`` (with its error line), after
+    ``seconds`` of running."""
     folder = sweep_dir / PROGRESS
     tmp = folder / f".{run}.tmp"
-    tmp.write_text(json.dumps({"status": status, "error": error}), encoding="utf-8")
+    body = {"status": status, "error": error, "seconds": seconds}
+    tmp.write_text(json.dumps(body), encoding="utf-8")
     os.replace(tmp, folder / str(run))
 
 
@@ -62,15 +65,27 @@ class Display:
         self.total, self.before, self.mode = total, before, mode
         self.out = out or sys.stdout
         self.started = time.monotonic()
+        self.began: float | None = None
+        """When the first run began (its end as seen, less its seconds): the ETA's clock, so
+        that the launch's start-up does not count as the runs' pace."""
         self.last_line = -1.0
         self.last_tenth = -1
+        self.last_done = -1
+
+    def saw(self, seconds: float | None) -> None:
+        """A run that ran for ``seconds`` was just seen ending."""
+        if seconds is not None:
+            began = time.monotonic() - seconds
+            self.began = began if self.began is None else min(self.began, began)
 
     def text(self, statuses: list[str]) -> str:
         done = len(statuses)
-        elapsed = time.monotonic() - self.started
+        now = time.monotonic()
+        elapsed = now - self.started
+        pace = now - (self.began if self.began is not None else self.started)
         ran = done - self.before
         left = self.total - done
-        eta = clock(elapsed / ran * left) if ran > 0 and left else ("0:00:00" if not left else "?")
+        eta = clock(pace / ran * left) if ran > 0 and left else ("0:00:00" if not left else "?")
         parts = [f"{done}/{self.total} runs"]
         if failed := statuses.count("failed"):
             parts.append(f"{failed} failed")
@@ -92,9 +107,13 @@ class Display:
             return
         tenth = 10 * done // self.total if self.total else 10
         now = time.monotonic()
-        if final or tenth > self.last_tenth or now - self.last_line >= 30:
+        if (
+            (final and done != self.last_done)
+            or tenth > self.last_tenth
+            or (now - self.last_line >= 30)
+        ):
             print(f"[sweep] {self.text(statuses)}", file=self.out, flush=True)
-            self.last_tenth, self.last_line = tenth, now
+            self.last_tenth, self.last_line, self.last_done = tenth, now, done
 
 
 def mode_for(quiet: bool, out: TextIO | None = None) -> str:
@@ -113,8 +132,14 @@ def watch(sweep_dir: Path, total: int, mode: str, every: float = 0.25) -> Iterat
     stop = threading.Event()
     shown = [-1 if mode == "bar" else display.before]  # lines: from the first run that ends
 
+    seen: set[int] = set(ended(sweep_dir))
+
     def report(final: bool = False) -> None:
-        statuses = [e.get("status", "?") for e in ended(sweep_dir).values()]
+        runs = ended(sweep_dir)
+        for num in runs.keys() - seen:
+            seen.add(num)
+            display.saw(runs[num].get("seconds"))
+        statuses = [e.get("status", "?") for e in runs.values()]
         if final or len(statuses) != shown[0]:
             shown[0] = len(statuses)
             display.show(statuses, final)
