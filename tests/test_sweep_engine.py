@@ -42,6 +42,13 @@ def test_a_run_config_varied_in_place_is_the_composed_one():
             varied = OmegaConf.to_yaml(configs(run), resolve=True)
             assert varied == OmegaConf.to_yaml(composed(run), resolve=True), run
             assert records.config_hash(configs(run)) == records.config_hash(composed(run))
+        # a run whose values fail half-way (lanes set, then a p_c that is not a number)
+        # leaves no trace in the next run's config
+        with pytest.raises(Exception, match=r"demand\.pc"):
+            configs(["corridor.lanes=9", "demand.pc=x", "policy.names=[dynamic]", "solver=auto"])
+        assert OmegaConf.to_yaml(configs(base), resolve=True) == OmegaConf.to_yaml(
+            composed(base), resolve=True
+        )
 
 
 GRID = {"grid": "abc", "runs": 4, "swept": ["corridor.lanes"]}

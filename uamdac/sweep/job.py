@@ -95,6 +95,8 @@ class Configs:
 
         changed = [t for t, b in zip(overrides, self.applied, strict=True) if t != b]
         if changed:
+            # a failure half-way leaves the config unknown: the next run then sets every key
+            self.applied = [""] * len(overrides)
             parsed = OverridesParser.create().parse_overrides(changed)
             if all(grid.plain(o, self.groups) for o in parsed):
                 for override in parsed:
@@ -198,10 +200,16 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
             progress.mark(sweep_dir, num, "failed", message, time.perf_counter() - started)
             return {"run": num, "status": "failed", "error": message}
         seconds = time.perf_counter() - started
-        records.write_record(outdir, {
-            "status": "ok", "config_hash": digest, "error": None, "seconds": seconds,
-            "files": files, "overrides": list(overrides), "source": records.source_digest(),
-            "demand": "shared" if was_shared else "loaded"})  # fmt: skip
+        try:
+            records.write_record(outdir, {
+                "status": "ok", "config_hash": digest, "error": None, "seconds": seconds,
+                "files": files, "overrides": list(overrides), "source": records.source_digest(),
+                "demand": "shared" if was_shared else "loaded"})  # fmt: skip
+        except OSError as exc:
+            message = f"{outdir / RECORD}: cannot be written ({exc.strerror or exc})"
+            log.error("run failed: %s", message)
+            progress.mark(sweep_dir, num, "failed", message, seconds)
+            return {"run": num, "status": "failed", "error": message}
         log.info("finished in %.2f s:\n%s", seconds, format_summary(tables.summary))
     progress.mark(sweep_dir, num, "ok", seconds=seconds)
     # the launcher hands this back to the sweep's parent, which then need not read it again
