@@ -1,16 +1,24 @@
-"""The paper's 40-point sensitivity sweep end to end, through the real command line (Hydra's
-multirun, the joblib launcher on 2 workers, the gather and the sweep figures): wall seconds
-against the sum of the runs' solve seconds, and the ratio wall / (sum of solve seconds / 2
-workers) — 1 would mean the two workers did nothing but solve.
+"""The sweep engine's cost against its runs' cost, in one run of ``make bench``.
 
-It runs twice: with the default ``solver=auto`` (the exact DP, ~1 ms a solve, so the ratio
-measures Hydra's and the pipeline's overhead against almost nothing) and with
-``solver=highs`` (~0.1 s a solve, the ratio the sweep machinery was tuned against). Each
-repeat is a whole sweep (20-40 s), so at most 2 per solver.
+* The card command ``python -m uamdac -m corridor.lanes=2,4,6,8,10 demand.pc=0.1:0.8`` (40
+  runs, the default policies, 2 joblib workers), wall seconds from the shell;
+* the same 40 points one after another through ``uamdac.run`` in one fresh process (each
+  call composes its config, loads its demand and scores every policy), wall seconds;
+* their ratio, which the issue asks to be at most 0.5 (2 workers alone would give 0.5 if the
+  sweep did what the loop does; sharing demand and composing once per job go below it);
+* the same sweep on one worker (``hydra.launcher.n_jobs=1``: joblib then runs the jobs in the
+  sweep's own process, so every CPU second is counted), against the loop in wall and CPU
+  seconds: the engine's own cost, whatever share of the two cores other work leaves it (the
+  2-worker wall ratio depends on that share);
+* the same sweep run again into its folder: every run complete, all skipped.
+
+Each repeat is a whole sweep and a whole loop (~15 s and ~30 s), so at most 2 repeats; the two
+are measured alternately so that a busy machine weighs on both alike.
 """
 
 from __future__ import annotations
 
+import resource
 import statistics
 import subprocess
 import sys
@@ -18,48 +26,59 @@ import tempfile
 import time
 from pathlib import Path
 
-import pandas as pd
-
 from benchmarks import Row
 
 ROOT = Path(__file__).resolve().parents[1]
-WORKERS = 2
-RUNS = 40
+LANES = (2, 4, 6, 8, 10)
+PC = ("0.1", "0.2", "0.3", "0.4", "0.5", "0.6", "0.7", "0.8")
+CARD = ["-m", "corridor.lanes=2,4,6,8,10", "demand.pc=0.1:0.8"]
+LOOP = (
+    "import uamdac\n"
+    f"for lanes in {LANES}:\n"
+    f"    for pc in {PC}:\n"
+    "        uamdac.run([f'corridor.lanes={lanes}', f'demand.pc={pc}'])\n"
+)
 
 
-def sweep(args: list[str], folder: Path) -> float:
-    started = time.perf_counter()
-    command = [sys.executable, "-m", "uamdac", "sweep=sensitivity", *args,
-               f"hydra.sweep.dir={folder}"]  # fmt: skip
+def cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def timed(command: list[str]) -> tuple[float, float]:
+    """Wall and CPU seconds of ``command`` (its waited-for processes included)."""
+    started, cpu_started = time.perf_counter(), cpu()
     subprocess.run(command, cwd=ROOT, check=True, capture_output=True)
-    return time.perf_counter() - started
+    return time.perf_counter() - started, cpu() - cpu_started
 
 
-def measure(solver: str, repeats: int) -> list[Row]:
-    walls, solves, resumes = [], [], []
+def run(repeats: int) -> list[Row]:
+    sweeps, singles, loops, resumes = [], [], [], []
     for _ in range(max(1, min(repeats, 2))):
         with tempfile.TemporaryDirectory() as tmp:
-            folder = Path(tmp) / "sweep"
-            walls.append(sweep([f"solver={solver}"], folder))
-            results = pd.read_parquet(folder / "results.parquet")
-            # both evaluation modes repeat a run's solve seconds: count each run once
-            solves.append(
-                float(results.loc[results["mode"] == "as_scheduled", "solve_seconds"].sum())
-            )
-            resumes.append(sweep([f"solver={solver}"], folder))  # every run complete: all skipped
-    wall, solve = statistics.median(walls), statistics.median(solves)
-    section = f"40-point sweep, solver={solver}"
+            command = [sys.executable, "-m", "uamdac", *CARD, f"hydra.sweep.dir={tmp}/card"]
+            sweeps.append(timed(command)[0])
+            resumes.append(timed(command)[0])  # every run complete: all skipped
+            singles.append(timed([*command[:-1], f"hydra.sweep.dir={tmp}/one",
+                                  "hydra.launcher.n_jobs=1"]))  # fmt: skip
+        loops.append(timed([sys.executable, "-c", LOOP]))
+    sweep = statistics.median(sweeps)
+    loop, loop_cpu = (statistics.median(x) for x in zip(*loops, strict=True))
+    single, single_cpu = (statistics.median(x) for x in zip(*singles, strict=True))
+    section = "card sweep (40 runs, default policies)"
     return [
-        Row(section, "wall seconds", wall, "s", f"median of {len(walls)}, 2 workers"),
-        Row(section, "sum of the runs' solve seconds", solve, "s"),
+        Row(section, "sweep wall seconds", sweep, "s", f"median of {len(sweeps)}, 2 workers"),
+        Row(section, "40 x uamdac.run in one process", loop, "s", "the same points, one by one"),
+        Row(section, "sweep / loop", sweep / loop, "x", "the issue's bar: <= 0.5"),
+        Row(section, "sweep on 1 worker, wall", single, "s", "in the sweep's own process"),
+        Row(section, "1-worker sweep / loop, wall", single / loop, "x", "the engine's own cost"),
         Row(
             section,
-            "wall / (solve sum / 2)",
-            wall / (solve / WORKERS),
+            "1-worker sweep / loop, CPU",
+            single_cpu / loop_cpu,
             "x",
-            "1 = both workers only solving",
+            f"{single_cpu:.1f} s against {loop_cpu:.1f} s",
         ),
-        Row(section, "wall per run x 2 workers", wall * WORKERS / RUNS, "s", "cost of one run"),
         Row(
             section,
             "resume of the finished sweep",
@@ -68,7 +87,3 @@ def measure(solver: str, repeats: int) -> list[Row]:
             "every run skipped",
         ),
     ]
-
-
-def run(repeats: int) -> list[Row]:
-    return [*measure("auto", repeats), *measure("highs", repeats)]

@@ -37,6 +37,12 @@ TRACEBACK_ENV = "UAMDAC_TRACEBACK"
 errors then keep their traceback."""
 
 
+def error_key(exc: BaseException) -> str | None:
+    """The config key a Hydra or OmegaConf error names, if any."""
+    cause = exc.__cause__ if isinstance(exc.__cause__, OmegaConfBaseException) else None
+    return getattr(cause or exc, "full_key", None) or None
+
+
 def one_line(exc: BaseException) -> str:
     """One line for a Hydra or OmegaConf error: the key, the reason, and what the user typed."""
     cause = exc.__cause__ if isinstance(exc.__cause__, OmegaConfBaseException) else None
@@ -66,9 +72,10 @@ def typed_config(cfg: DictConfig | Config) -> Config:
 
 
 def produce(
-    config: Config, outdir: Path, sweep: bool, demand: AirspaceDemand | None = None
+    config: Config, outdir: Path | None, sweep: bool, demand: AirspaceDemand | None = None
 ) -> tuple[Tables, list[Path]]:
-    """Run ``config`` and write its tables (and figures) into ``outdir``. Figures and the
+    """Run ``config`` and write its tables (and figures) into ``outdir`` (nothing when it is
+    ``None``). The command line, a sweep's runs and :func:`uamdac.run` all end here. Figures and the
     trip-level tables default to on for a single run and off in a ``sweep``, and a null
     ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
@@ -76,7 +83,9 @@ def produce(
     if config.solver.workers is None:  # recorded in metrics.parquet as the count used
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
-    tables = run(config, demand=demand, trip_tables=trips)
+    tables = run(config, demand=demand, trip_tables=trips or outdir is None)
+    if outdir is None:
+        return tables, []
     with staged(outdir) as stage:  # tables and figures land together, or nothing does
         written = write_tables(tables, stage, trip_tables=trips)
         if figures:
