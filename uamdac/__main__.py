@@ -1,4 +1,5 @@
-"""``python -m uamdac``: the thin Hydra entry point; the work is in :func:`uamdac.app.execute`."""
+"""``python -m uamdac``: the thin Hydra entry point; the work is in :func:`uamdac.app.execute`
+(a single run) and :func:`uamdac.sweep.job.run_job` (a job of a sweep)."""
 
 import os
 import sys
@@ -12,25 +13,47 @@ from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
 from uamdac.config import register_configs
-from uamdac.errors import SweepFailed
+from uamdac.errors import SweepFailed, UamdacError
 
 register_configs()
 
+EXIT_INTERRUPTED = 130
+FLAGS = {"--quiet": "hydra.sweeper.quiet=true", "--verbose": "hydra.sweeper.verbose=true"}
+"""uamdac's own command-line flags, as the sweeper settings they stand for."""
+
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
-def main(cfg: DictConfig) -> str | None:
+def main(cfg: DictConfig) -> object:
     hydra_cfg = HydraConfig.get()
-    outdir = Path(hydra_cfg.runtime.output_dir)
     if hydra_cfg.mode == RunMode.MULTIRUN:
-        from uamdac.sweep import run_job
+        from uamdac.sweep.job import run_job
 
-        return run_job(cfg, outdir, Path(hydra_cfg.sweep.dir), list(hydra_cfg.overrides.task))
+        return run_job(cfg, hydra_cfg)
     from uamdac.app import execute
 
-    code = execute(cfg, outdir)
+    code = execute(cfg, Path(hydra_cfg.runtime.output_dir))
     if code:
         sys.exit(code)
     return None
+
+
+def prepare(argv: list[str]) -> list[str]:
+    """The command line as Hydra gets it: :data:`FLAGS` as settings, and in a multirun each
+    colon range handed to the sweeper (:func:`uamdac.sweep.grid.defer_range`)."""
+    argv = [FLAGS.get(a, a) for a in argv]
+    if not any(a in ("-m", "--multirun") or a.startswith("sweep=") for a in argv):
+        return argv
+    # Ctrl-C stops the joblib workers mid-run; the semaphores they held are cleaned up by
+    # multiprocessing's tracker, which would warn about them on the sweep's console
+    warnings = os.environ.get("PYTHONWARNINGS")
+    quiet_tracker = "ignore:resource_tracker:UserWarning"
+    os.environ["PYTHONWARNINGS"] = f"{warnings},{quiet_tracker}" if warnings else quiet_tracker
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    from uamdac.sweep.grid import defer_range
+
+    parser = OverridesParser.create()
+    return [defer_range(a, parser) for a in argv]
 
 
 def cli() -> None:
@@ -43,6 +66,8 @@ def cli() -> None:
 
         print(f"uamdac {__version__}")
         return
+    typed = sys.argv[1:]
+    sys.argv[1:] = prepare(typed)
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         os.environ["UAMDAC_TRACEBACK"] = "1"  # uamdac.app.TRACEBACK_ENV
         main()
@@ -51,16 +76,26 @@ def cli() -> None:
     try:
         main()
     except (HydraException, OmegaConfBaseException) as exc:
-        from uamdac.app import EXIT_BAD_INPUT, one_line
+        from uamdac.app import EXIT_BAD_INPUT, error_key, one_line
+        from uamdac.sweep.grid import range_in_single_run
 
-        print(f"uamdac: error: {one_line(exc)}", file=sys.stderr)
+        line = range_in_single_run(typed, error_key(exc)) or one_line(exc)
+        print(f"uamdac: error: {line}", file=sys.stderr)
         sys.exit(EXIT_BAD_INPUT)
     except SweepFailed as exc:
         print(f"uamdac: error: {exc}", file=sys.stderr)
         sys.exit(1)
     except KeyboardInterrupt:  # before or after a run's own handler (uamdac.app.execute)
         print("uamdac: interrupted (Ctrl-C)", file=sys.stderr)
-        sys.exit(130)
+        sys.exit(EXIT_INTERRUPTED)
+    except UamdacError as exc:  # a sweep that cannot start, or one interrupted
+        from hydra_plugins.uamdac_sweeper.sweeper import SweepInterrupted
+
+        if isinstance(exc, SweepInterrupted):
+            print(f"uamdac: {exc}", file=sys.stderr)
+            sys.exit(EXIT_INTERRUPTED)
+        print(f"uamdac: error: {exc}", file=sys.stderr)
+        sys.exit(2)
     except OSError as exc:  # e.g. Hydra cannot create the run folder
         where = exc.filename or "a file"
         print(f"uamdac: error: cannot write {where}: {exc.strerror or exc}", file=sys.stderr)

@@ -43,6 +43,8 @@ TABLES = {
     "flights": "trip-level demand: every dispatched aircraft",
     "passengers": "trip-level demand: every trip's outcome under each policy and mode",
     "terminals": "terminal operations per mode, policy, region and slot (finite terminals)",
+    "summary": "a replicated sweep: per grid point, mode, policy, corridor and metric, the "
+    "statistics over the replicates",
 }
 """Table name (``<name>.parquet``) -> what one row holds."""
 
@@ -54,19 +56,21 @@ _T, _F, _P = ("trips",), ("flights",), ("passengers",)
 COLUMNS: dict[str, Column] = {
     # keys
     "mode": Column(
-        ("schedule", "metrics", "results", "passengers", "trips", "terminals"),
+        ("schedule", "metrics", "results", "passengers", "trips", "terminals", "summary"),
         "category",
         "evaluation mode: as_scheduled (schedules scored as written, the paper's convention) "
         "or flush_enforced (reversed lanes stay dark for their flush). In trips.parquet: the "
         "source's travel mode (e.g. PRIVATE_AUTO).",
     ),
     "policy": Column(
-        ("schedule", "metrics", "results", "passengers", "terminals"),
+        ("schedule", "metrics", "results", "passengers", "terminals", "summary"),
         "category",
         "dynamic, dynamic_uncoupled, fixed_split, fixed_asymmetric, greedy or rolling.",
     ),
     "corridor": Column(
-        ("demand", "schedule", "metrics", "results", "flights"), "category", "corridor name."
+        ("demand", "schedule", "metrics", "results", "flights", "summary"),
+        "category",
+        "corridor name.",
     ),
     "direction": Column(
         ("demand", "schedule", "flights", "passengers"),
@@ -164,6 +168,13 @@ COLUMNS: dict[str, Column] = {
     "operations": Column(_TM, "aircraft / slot", "departures + arrivals."),
     "ops_per_slot": Column(_TM, "aircraft / slot", "the terminal's capacity (missing: unlimited)."),
     "utilization": Column(_TM, "fraction (0–1)", "operations / ops_per_slot."),
+    # summary (replicated sweeps)
+    "metric": Column(("summary",), "category", "the metrics.parquet column summarised."),
+    "mean": Column(("summary",), "as the metric", "mean over the replicates."),
+    "std": Column(("summary",), "as the metric", "sample standard deviation."),
+    "n": Column(("summary",), "count", "replicates that finished."),
+    "ci_low": Column(("summary",), "as the metric", "lower end of the 95 % t interval."),
+    "ci_high": Column(("summary",), "as the metric", "upper end of the 95 % t interval."),
     # results (sweeps)
     "run": Column(("results",), "index", "the run's job number in the sweep."),
     "run_dir": Column(("results",), "path", "the run's folder, relative to the sweep folder."),

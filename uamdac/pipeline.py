@@ -7,7 +7,6 @@ writes them atomically as a set, so a run that fails leaves no partial table beh
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,6 +22,7 @@ from uamdac.config import (
     DecomposeConfig,
     DpConfig,
     HighsConfig,
+    config_columns,
 )
 from uamdac.corridors import setup
 from uamdac.demand import AirspaceDemand, load_demand
@@ -102,29 +102,6 @@ def terminal_capacity(config: Config, network: Network | None = None) -> dict[st
         region: int(np.floor(ops * scale + 0.5))
         for region, ops in network.terminal_capacity().items()
     }
-
-
-def config_columns(config: Config) -> dict[str, Any]:
-    """Every scalar config value as ``group.key`` -> value (the columns a sweep pivots on)."""
-    flat: dict[str, Any] = {
-        "demand.source": type(config.demand).source,
-        "forecast.name": type(config.forecast).name,
-        "solver.name": type(config.solver).name,
-    }
-
-    def walk(prefix: str, node: Any) -> None:
-        for f in dataclasses.fields(node):
-            value = getattr(node, f.name)
-            key = f"{prefix}.{f.name}"
-            if dataclasses.is_dataclass(value):
-                walk(key, value)
-            elif isinstance(value, bool | int | float | str):
-                flat[key] = value
-
-    for group in ("network", "demand", "dispatch", "corridor", "policy", "forecast", "solver",
-                  "evaluate", "horizon"):  # fmt: skip
-        walk(group, getattr(config, group))
-    return flat
 
 
 def run(

@@ -698,7 +698,7 @@ def lanes_section(sweep_dir: Path, figures: Path) -> tuple[list[str], list[Row]]
 
 def sensitivity_section(sweep_dir: Path, figures: Path) -> tuple[list[str], list[Row]]:
     from uamdac import plots
-    from uamdac.sweep import sweep_frame
+    from uamdac.plots import sweep_frame
 
     results = paper_rows(sweep_dir / "results.parquet")
     metrics = [
