@@ -139,7 +139,8 @@ def test_a_user_network_in_a_third_geography_assigns_every_trip_by_the_county_ru
     assert set(tables.demand["direction"]) == {"AUS->SAT", "SAT->AUS", "AUS->HOU", "HOU->AUS"}
     metrics = tables.metrics.set_index(["mode", "policy", "corridor"])
     row = metrics.loc[("as_scheduled", "dynamic", "AUS-SAT")]
-    assert (row["region_a"], row["region_b"], row["lanes"], row["tau"]) == ("AUS", "SAT", 4, 1)
+    ends = (row["region_a"], row["region_b"], row["corridor.lanes"], row["corridor.tau"])
+    assert ends == ("AUS", "SAT", 4, 1)
     assert metrics.loc[("as_scheduled", "dynamic", "AUS-HOU"), "transit_slots"] == 3
     # the passenger metrics per corridor add up to the network's
     per_corridor = tables.metrics[tables.metrics["mode"] == "as_scheduled"]

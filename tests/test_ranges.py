@@ -16,7 +16,7 @@ from hydra_plugins.uamdac_sweeper.sweeps_source import SweepsConfigSource, Sweep
 from uamdac.sweep import grid, ranges
 from uamdac.sweep.grid import GridError
 
-SWEEPS = sorted(p.stem for p in (ROOT / "sweeps").glob("*.yaml"))
+SWEEPS = sorted(p.stem for p in (ROOT / "uamdac" / "sweeps").glob("*.yaml"))
 
 
 @pytest.mark.parametrize(

@@ -7,13 +7,19 @@ importing ``uamdac`` itself loads nothing else.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from uamdac.pipeline import Tables
 
-__version__ = "0.1.0"
+try:
+    __version__ = version("uamdac")
+    """The installed distribution's version (pyproject.toml is its one source)."""
+except PackageNotFoundError:  # a source tree on sys.path without an install
+    __version__ = "0+unknown"
+
 __all__ = ["__version__", "run"]
 
 

@@ -22,7 +22,7 @@ FLAGS = {"--quiet": "hydra.sweeper.quiet=true", "--verbose": "hydra.sweeper.verb
 """uamdac's own command-line flags, as the sweeper settings they stand for."""
 
 
-@hydra.main(version_base="1.3", config_path="../conf", config_name="config")
+@hydra.main(version_base="1.3", config_path="conf", config_name="config")
 def main(cfg: DictConfig) -> object:
     hydra_cfg = HydraConfig.get()
     if hydra_cfg.mode == RunMode.MULTIRUN:
@@ -57,9 +57,15 @@ def prepare(argv: list[str]) -> list[str]:
 
 
 def cli() -> None:
-    """Run :func:`main`, turning Hydra's multi-line composition errors (a typo, a wrong type,
-    an unknown option) into one line naming the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own
-    report with its stack trace."""
+    """The ``uamdac`` command: ``--version`` prints uamdac's version (Hydra's own would
+    otherwise answer it); everything else goes to :func:`main`, with Hydra's multi-line
+    composition errors (a typo, a wrong type, an unknown option) turned into one line naming
+    the key. ``HYDRA_FULL_ERROR=1`` keeps Hydra's own report with its stack trace."""
+    if sys.argv[1:] == ["--version"] or sys.argv[1:] == ["-V"]:
+        from uamdac import __version__
+
+        print(f"uamdac {__version__}")
+        return
     typed = sys.argv[1:]
     sys.argv[1:] = prepare(typed)
     if os.environ.get("HYDRA_FULL_ERROR") == "1":

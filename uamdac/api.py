@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 
     from uamdac.pipeline import Tables
 
-CONF = Path(__file__).resolve().parents[1] / "conf"
+CONF = Path(__file__).resolve().parent / "conf"
 """The primary config folder of the command line (``python -m uamdac``)."""
 
 

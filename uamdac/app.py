@@ -20,6 +20,7 @@ from pathlib import Path
 from omegaconf import DictConfig
 from omegaconf.errors import OmegaConfBaseException
 
+from uamdac import provenance
 from uamdac.config import Config, load_config
 from uamdac.demand import AirspaceDemand
 from uamdac.errors import ConfigError, SolveError, UamdacError
@@ -80,19 +81,22 @@ def produce(
     ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
     trips = config.evaluate.trip_tables if config.evaluate.trip_tables is not None else not sweep
+    started, digest = provenance.now(), provenance.config_hash(config)
     if config.solver.workers is None:  # recorded in metrics.parquet as the count used
         solver = replace(config.solver, workers=config.solver.worker_count(sweep))
         config = replace(config, solver=solver)
     tables = run(config, demand=demand, trip_tables=trips or outdir is None)
     if outdir is None:
         return tables, []
-    with staged(outdir) as stage:  # tables and figures land together, or nothing does
-        written = write_tables(tables, stage, trip_tables=trips)
+    info = provenance.record(digest, started)
+    with staged(outdir) as stage:  # tables, figures and provenance land together, or none does
+        written = write_tables(tables, stage, trip_tables=trips, metadata=info)
         if figures:
             from uamdac import plots
             from uamdac.network import load_network
 
             written += plots.write_run_figures(tables, stage, load_network(config.network))
+        written.append(provenance.write(stage, info))
     return tables, [outdir / path.name for path in written]
 
 

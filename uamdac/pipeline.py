@@ -138,10 +138,7 @@ def run(
     metrics = aggregate(schedule, ["mode", "policy", "corridor"], weights)
 
     by_name = {c.name: c for c in corridors}
-    for column in ("transit_slots", "tau", "capacity", "lanes"):
-        metrics.insert(
-            3, column, metrics["corridor"].map(lambda n, c=column: getattr(by_name[n], c))
-        )
+    metrics.insert(3, "transit_slots", metrics["corridor"].map(lambda n: by_name[n].transit_slots))
     for column, end in (("region_b", "b"), ("region_a", "a")):  # the corridor's two regions
         metrics.insert(3, column, metrics["corridor"].map(lambda n, e=end: getattr(by_name[n], e)))
     solves = {(o.policy, e): r for o in outcomes for e, r in o.solves.items()}
@@ -172,6 +169,10 @@ def run(
     for key, value in config_columns(config).items():
         metrics[key] = value
     metrics["network.name"] = load_network(config.network).name  # a folder's own name
+    for column in ("lanes", "capacity", "tau"):  # the row's corridor's own value
+        metrics[f"corridor.{column}"] = metrics["corridor"].map(
+            lambda n, c=column: getattr(by_name[n], c)
+        )
     order = {name: n for n, name in enumerate((*EVALUATION_MODES, *config.policy.names))}
     metrics = metrics.sort_values(["mode", "policy"], key=lambda s: s.map(order), kind="stable")
 
@@ -201,14 +202,20 @@ TRIP_TABLES = ("trips", "flights", "passengers")
 """The trip-level tables, written only when ``evaluate.trip_tables`` allows."""
 
 
-def write_tables(tables: Tables, outdir: Path, trip_tables: bool = True) -> list[Path]:
+def write_tables(
+    tables: Tables,
+    outdir: Path,
+    trip_tables: bool = True,
+    metadata: dict[str, Any] | None = None,
+) -> list[Path]:
     """Write every table of a run as ``<name>.parquet`` under ``outdir`` (without
     :data:`TRIP_TABLES` unless ``trip_tables``), as one set: all of them or, when any write
-    fails, none (:func:`uamdac.files.staged`)."""
+    fails, none (:func:`uamdac.files.staged`); each with ``metadata`` (the run's provenance) in
+    its parquet metadata."""
     files = {n: f for n, f in tables.files().items() if trip_tables or n not in TRIP_TABLES}
     with staged(outdir) as stage:
         for name, frame in files.items():
-            write_parquet(frame, stage / f"{name}.parquet")
+            write_parquet(frame, stage / f"{name}.parquet", metadata)
     return [outdir / f"{name}.parquet" for name in files]
 
 

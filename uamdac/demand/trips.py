@@ -234,7 +234,7 @@ def dispatch_captured(
     slot = horizon.slot_of_minute(arrival[captured]).astype(np.int64)
     result = board(
         queue, slot, arrival[captured], n_ports * n_ports, horizon.slots,
-        dispatch.cap, dispatch.min_load, dispatch.max_wait_slots,
+        dispatch.cap, dispatch.boarding_min_load, dispatch.max_wait_slots,
     )  # fmt: skip
     origin, destination = np.divmod(result.flight_queue, n_ports)
     entry = entry_minutes(result.flight_slot, offset_km(network)[origin], horizon, dispatch)

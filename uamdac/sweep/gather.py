@@ -6,12 +6,14 @@ call that draws the sweep figures (:func:`uamdac.plots.write_sweep_figures`)."""
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from uamdac import provenance
 from uamdac.errors import SweepFailed, UamdacError
 from uamdac.files import write_parquet
 from uamdac.results import RESULTS, SUMMARY
@@ -135,7 +137,9 @@ def finish(
     results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
     reps = replicate_keys(results.attrs["swept"], replicate)
     results.attrs["replicate"] = reps
-    write_parquet(results, sweep_dir / RESULTS)
+    info = provenance.sweep_record(results, time.time() - seconds)
+    write_parquet(results, sweep_dir / RESULTS, info)
+    provenance.write(sweep_dir, info)
     by_run = results.drop_duplicates("run").set_index("run")
     failed = by_run.index[by_run["status"] == "failed"].tolist()
     skipped = sum(1 for o in outcomes.values() if o.get("status") == "skipped")
@@ -144,7 +148,7 @@ def finish(
     say(f"results: {sweep_dir / RESULTS} ({len(results)} rows)")
     if reps and len(failed) < len(by_run):
         table = summary(results, reps)
-        write_parquet(table, sweep_dir / SUMMARY)
+        write_parquet(table, sweep_dir / SUMMARY, info)
         say(f"summary: {sweep_dir / SUMMARY} (mean, std, n, 95 % CI over {', '.join(reps)})")
     if len(failed) < len(by_run) and results.attrs["swept"]:
         from uamdac import plots

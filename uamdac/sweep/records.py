@@ -21,7 +21,7 @@ from omegaconf import DictConfig, OmegaConf
 from uamdac.sweep import RECORD
 
 ROOT = Path(__file__).resolve().parents[2]
-SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "conf/**/*.yaml", "sweeps/*.yaml")
+SOURCES = ("uamdac/**/*.py", "hydra_plugins/**/*.py", "uamdac/**/*.yaml", "uamdac/**/*.csv")
 
 
 @functools.cache

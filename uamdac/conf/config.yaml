@@ -11,10 +11,10 @@ defaults:
   - solver: auto
   - evaluate: default
   - _self_
-  - sweep: null                      # sweep=NAME loads sweeps/NAME.yaml (a declared sweep)
+  - sweep: null                      # sweep=NAME loads uamdac/sweeps/NAME.yaml (a declared sweep)
   # Multiruns: colon ranges, batched runs, all of them run, one results.parquet
   # (hydra_plugins/uamdac_sweeper, uamdac/sweep/), two joblib workers
-  # (conf/hydra/launcher/two_cores.yaml). The launcher is chosen
+  # (uamdac/conf/hydra/launcher/two_cores.yaml). The launcher is chosen
   # here because Hydra ignores a launcher override inside a sweep file for multirun;
   # hydra/launcher=slurm on the command line picks the cluster.
   - override hydra/sweeper: uamdac
@@ -57,7 +57,7 @@ hydra:
         python -m uamdac evaluate.mode=flush_enforced       # print what is really deliverable
         python -m uamdac --cfg job                          # print the resolved config
         python -m uamdac -m corridor.lanes=2,4,6 policy.c_s=0:1:0.25  # a sweep (2 workers)
-        python -m uamdac -m sweep=NAME                      # a declared sweep, sweeps/NAME.yaml
+        python -m uamdac -m sweep=NAME                      # a declared sweep, uamdac/sweeps/NAME.yaml
         python -m uamdac -m sweep=replicates --quiet        # 10 seeds x lanes: summary.parquet
         python -m uamdac.plots outputs/multirun/<date>/<time>   # redraw a sweep's figures
       Keys and their meaning: README.md, section "Configuration".
