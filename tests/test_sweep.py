@@ -202,7 +202,8 @@ def test_the_api_runs_what_a_sweep_runs(four_runs, tmp_path):
 
 
 def sweep_command(sweep: Path) -> list[str]:
-    return [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2:11",
+    # 20 runs: enough left after the kill that the Ctrl-C lands while runs remain
+    return [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2:11", "demand.pc=0.2,0.3",
             "policy.names=[dynamic,rolling]", f"hydra.sweep.dir={sweep}"]  # fmt: skip
 
 
@@ -259,7 +260,7 @@ def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same
         time.sleep(0.1)
     assert not [p for p in workers if running(p)], "workers outlived the killed sweep"
     finished = len(list(resumed.glob("*/run.json")))
-    assert 1 <= finished < 10 and not (resumed / "results.parquet").exists()
+    assert 1 <= finished < 20 and not (resumed / "results.parquet").exists()
 
     # Ctrl-C, as a terminal sends it: SIGINT to the whole process group
     proc = subprocess.Popen(sweep_command(resumed), cwd=ROOT, stdout=subprocess.PIPE,
@@ -269,7 +270,7 @@ def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same
     _, stderr = proc.communicate(timeout=60)
     assert proc.returncode == 130, stderr
     (line,) = stderr.strip().splitlines()
-    assert re.fullmatch(rf"uamdac: interrupted: \d+ of 10 runs ended in {re.escape(str(resumed))}; "
+    assert re.fullmatch(rf"uamdac: interrupted: \d+ of 20 runs ended in {re.escape(str(resumed))}; "
                         rf"run the same command with hydra.sweep.dir={re.escape(str(resumed))} "
                         r"to resume", line), line  # fmt: skip
 
@@ -277,7 +278,7 @@ def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same
                            timeout=600)  # fmt: skip
     assert again.returncode == 0, again.stderr
     skipped = re.search(r"\((\d+) ok, (\d+) of them skipped as already complete", again.stdout)
-    assert skipped and skipped.group(1) == "10" and int(skipped.group(2)) >= 2, again.stdout
+    assert skipped and skipped.group(1) == "20" and int(skipped.group(2)) >= 2, again.stdout
     pd.testing.assert_frame_equal(
         comparable(pd.read_parquet(resumed / "results.parquet")),
         comparable(pd.read_parquet(whole / "results.parquet")),
