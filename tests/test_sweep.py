@@ -236,6 +236,12 @@ def running(pid: int) -> bool:
     return state != "Z"
 
 
+def foreground_sigint() -> None:
+    """In the child before exec: SIGINT as in a terminal's foreground command (the default
+    action), even when this test runs under a shell that started it in the background."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def wait_for_runs(folder: Path, count: int) -> None:
     deadline = time.monotonic() + 300
     while len(list(folder.glob("*/run.json"))) < count and time.monotonic() < deadline:
@@ -262,9 +268,11 @@ def test_a_killed_or_interrupted_sweep_stops_its_workers_and_resumes_to_the_same
     finished = len(list(resumed.glob("*/run.json")))
     assert 1 <= finished < 20 and not (resumed / "results.parquet").exists()
 
-    # Ctrl-C, as a terminal sends it: SIGINT to the whole process group
+    # Ctrl-C, as a terminal sends it: SIGINT to the whole process group of a foreground
+    # command (whose SIGINT is not ignored, as it is for a job a script starts with '&')
     proc = subprocess.Popen(sweep_command(resumed), cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+                            stderr=subprocess.PIPE, text=True, start_new_session=True,
+                            preexec_fn=foreground_sigint)  # fmt: skip
     wait_for_runs(resumed, finished + 1)
     os.killpg(proc.pid, signal.SIGINT)
     _, stderr = proc.communicate(timeout=60)

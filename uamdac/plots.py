@@ -63,6 +63,16 @@ def slot_edges(frame: pd.DataFrame) -> np.ndarray:
     return np.append(hours, hours[-1] + (hours[1] - hours[0] if len(hours) > 1 else 1 / 6))
 
 
+def _shared_legend(fig: plt.Figure, axes: np.ndarray, used: int, below: float) -> None:
+    """Hide the panels a per-policy grid leaves empty and draw the first panel's legend once,
+    under the grid (``below``: how far under the figure's bottom edge, in figure fractions)."""
+    for ax in list(axes.flat)[used:]:
+        ax.set_visible(False)
+    handles, labels = axes.flat[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
+               bbox_to_anchor=(0.5, -below))  # fmt: skip
+
+
 def _hour_axis(ax: plt.Axes) -> None:
     ax.set_xticks(range(4, 25, 2))
     ax.set_xlim(4, 24)
@@ -99,11 +109,7 @@ def policy_panels(
         ax.set_ylabel(ylabel)
         _hour_axis(ax)
         ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[len(policies) :]:
-        ax.set_visible(False)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
-               bbox_to_anchor=(0.5, -0.04))  # fmt: skip
+    _shared_legend(fig, axes, len(policies), below=0.04)
     modes = ", ".join(dict.fromkeys(rows["mode"])) if "mode" in rows else ""
     fig.suptitle(f"{title}, corridor {corridor}" + (f" ({modes})" if modes else ""))
     fig.tight_layout()
@@ -276,11 +282,7 @@ def terminal_operations(terminals: pd.DataFrame, path: Path) -> Path:
         ax.set_ylabel("operations / slot")
         _hour_axis(ax)
         ax.grid(alpha=0.3)
-    for ax in list(axes.flat)[len(policies) :]:
-        ax.set_visible(False)
-    handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 4), frameon=False,
-               bbox_to_anchor=(0.5, -0.06))  # fmt: skip
+    _shared_legend(fig, axes, len(policies), below=0.06)
     modes = ", ".join(dict.fromkeys(rows["mode"]))
     fig.suptitle(f"Terminal operations against capacity per region ({modes})")
     fig.tight_layout()
