@@ -13,7 +13,7 @@ from uamdac.errors import ConfigError
 from uamdac.model import HighsBackend
 from uamdac.pipeline import make_backend, run
 from uamdac.results import Weights
-from uamdac.solvers import AutoBackend, solve_corridors
+from uamdac.solvers import AutoBackend, LazyHighs, solve_corridors
 
 W = Weights()
 
@@ -94,6 +94,21 @@ def test_parallel_workers_give_the_in_process_optima():
     assert {s.result.solver for s in there.values()} == {"dp", "highs"}
     # the workers solved on their own copies: this process never built a HiGHS instance
     assert not shipped.highs._cache and local.highs._cache
+
+
+def test_auto_builds_highs_only_when_a_corridor_is_above_the_bound():
+    corridors, F = corridor_set(2)  # c0 within the 3,000 bound, c1 above it
+    backend = make_backend(typed_config(compose_cfg(["solver.max_transitions=3000"])).solver)
+    assert isinstance(backend.highs, LazyHighs)
+    assert backend.solve(corridors[0], F["c0"], W).result.solver == "dp"
+    assert backend.highs._backend is None  # the DP served it: no HiGHS instance, no Pyomo
+    solved = backend.solve(corridors[1], F["c1"], W)
+    assert solved.result.solver == "highs" and isinstance(backend.highs.backend, HighsBackend)
+    alone = HighsBackend().solve(corridors[1], F["c1"], W)
+    assert solved.result.objective == pytest.approx(alone.result.objective, rel=1e-9)
+    worker = backend.for_worker()
+    assert worker.highs.settings == (*backend.highs.settings[:2], 1)
+    assert worker.highs._backend is None
 
 
 def test_one_corridor_or_too_little_work_stays_in_process():

@@ -199,12 +199,15 @@ def test_importing_the_light_modules_loads_neither_pyomo_nor_matplotlib():
         "light = sorted(m for m in sys.modules if m.split('.')[0] in "
         "('pandas', 'hydra', 'pyomo', 'matplotlib'))\n"
         "import uamdac.evaluate, uamdac.demand, uamdac.plots, uamdac.sweep.gather, "
-        "uamdac.sweep.job, uamdac.sweep.grid, hydra_plugins.uamdac_sweeper.sweeper\n"
+        "uamdac.sweep.job, uamdac.sweep.grid, hydra_plugins.uamdac_sweeper.sweeper, "
+        "uamdac.pipeline, uamdac.app, uamdac.solvers\n"
         "print(light, any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
+        "uamdac.run([])  # the DP serves every corridor of the default day: HiGHS is not loaded\n"
+        "print(any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
     )
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip
-    assert proc.stdout.splitlines()[0] == "[] False"  # import uamdac alone loads none of them
+    assert proc.stdout.splitlines() == ["[] False", "False"]  # import uamdac loads none
     code = "import sys, uamdac.sweep.gather, uamdac.sweep.job; print('matplotlib' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip

@@ -29,11 +29,10 @@ from uamdac.demand import AirspaceDemand, load_demand
 from uamdac.dp import DpBackend
 from uamdac.evaluate import aggregate, slot_table, terminal_table
 from uamdac.files import staged, write_parquet
-from uamdac.model import HighsBackend
 from uamdac.network import Network, load_network
 from uamdac.passengers import passenger_outcomes
 from uamdac.policies import plan, weights_of
-from uamdac.solvers import COUPLED_METHODS, AutoBackend, Backend, CoupledSolver
+from uamdac.solvers import COUPLED_METHODS, AutoBackend, Backend, CoupledSolver, LazyHighs
 
 log = logging.getLogger(__name__)
 
@@ -70,11 +69,13 @@ def make_backend(solver: Any) -> Backend:
     if isinstance(solver, AutoConfig | DecomposeConfig):
         return AutoBackend(
             DpBackend(solver.max_transitions),
-            HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads),
+            LazyHighs(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads),
         )
     if isinstance(solver, DpConfig):
         return DpBackend(solver.max_transitions)
     if isinstance(solver, HighsConfig):
+        from uamdac.model import HighsBackend
+
         return HighsBackend(solver.time_limit_seconds, solver.mip_rel_gap, solver.threads)
     raise TypeError(f"no backend for solver config {type(solver).__name__}")
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from joblib import Parallel, delayed
@@ -21,8 +22,10 @@ from uamdac.corridors import Corridor
 from uamdac.coupling import component_name, components
 from uamdac.decompose import decompose
 from uamdac.dp import DpBackend
-from uamdac.model import HighsBackend, solve_joint
 from uamdac.results import Backend, CorridorSolution, SolveResult, Weights
+
+if TYPE_CHECKING:  # the module that imports Pyomo is loaded only when HiGHS is called
+    from uamdac.model import HighsBackend
 
 log = logging.getLogger(__name__)
 
@@ -35,6 +38,38 @@ COUPLED_METHODS = {"highs": "highs", "decompose": "decompose", "dp": "decompose"
 DP is the decomposition's subproblem solver)."""
 
 
+class LazyHighs:
+    """A :class:`uamdac.model.HighsBackend` built when a corridor first needs it. Importing
+    Pyomo takes about 0.3 s, which a run (or a sweep's worker) whose every corridor the DP
+    serves then never pays."""
+
+    name = "highs"
+
+    def __init__(
+        self, time_limit_seconds: float = 60.0, mip_rel_gap: float = 0.0, threads: int = 1
+    ):
+        self.settings = (time_limit_seconds, mip_rel_gap, threads)
+        self._backend: HighsBackend | None = None
+
+    @property
+    def backend(self) -> HighsBackend:
+        if self._backend is None:
+            from uamdac.model import HighsBackend
+
+            self._backend = HighsBackend(*self.settings)
+        return self._backend
+
+    def solve(self, corridor: Corridor, F: np.ndarray, weights: Weights) -> CorridorSolution:
+        return self.backend.solve(corridor, F, weights)
+
+    def for_worker(self) -> LazyHighs:
+        time_limit_seconds, mip_rel_gap, _ = self.settings
+        return LazyHighs(time_limit_seconds, mip_rel_gap, threads=1)
+
+    def estimate_seconds(self, corridor: Corridor, slots: int) -> float:
+        return self.backend.estimate_seconds(corridor, slots)
+
+
 class AutoBackend:
     """The DP for every corridor whose state space is within its bound, HiGHS for the rest.
 
@@ -42,11 +77,11 @@ class AutoBackend:
 
     name = "auto"
 
-    def __init__(self, dp: DpBackend, highs: HighsBackend):
+    def __init__(self, dp: DpBackend, highs: HighsBackend | LazyHighs):
         self.dp = dp
         self.highs = highs
 
-    def pick(self, corridor: Corridor) -> DpBackend | HighsBackend:
+    def pick(self, corridor: Corridor) -> DpBackend | HighsBackend | LazyHighs:
         """The backend that serves ``corridor``."""
         return self.dp if self.dp.accepts(corridor) else self.highs
 
@@ -155,6 +190,8 @@ class CoupledSolver:
             log.info("%s: %s, because solver=%s", size, method, self.method)
         remaining = max(self.time_limit_seconds - (time.perf_counter() - started), 1.0)
         if method == "highs":
+            from uamdac.model import solve_joint
+
             return solve_joint(component, F, weights, capacity, self.gap, remaining,
                                self.threads, name)  # fmt: skip
         y, result = decompose(component, F, weights, capacity, self.dp, self.gap,

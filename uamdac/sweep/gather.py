@@ -32,7 +32,7 @@ def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
     """``pd.concat`` that keeps integer columns integer where failed rows leave gaps
     (nullable ``Int64`` instead of float)."""
     out = pd.concat(frames, ignore_index=True)
-    for column in out.columns:
+    for column in out.columns[out.isna().any().to_numpy()]:  # only a gap can need the fix
         kinds = {f[column].dtype.kind for f in frames if column in f and f[column].notna().any()}
         if kinds == {"i"} and out[column].isna().any():
             out[column] = out[column].astype("Int64")
