@@ -1,5 +1,5 @@
 """The colon range: exact values and types, every error, ranges inside lists and on the command
-line, the sweep files that use it, the grid guard and the batches of runs."""
+line, the sweep files that use it, the grid guard and the queue of runs."""
 
 from __future__ import annotations
 
@@ -205,18 +205,22 @@ def test_a_grid_over_the_limit_is_refused_with_its_count_without_enumerating_it(
     assert next(small.points()) == first
 
 
-def test_batches_keep_runs_that_share_demand_together():
-    # 5 lane counts x 8 capture rates: demand depends on p_c only
+def test_the_queue_keeps_runs_that_share_demand_together_and_starts_a_job_per_worker():
+    # 5 lane counts x 8 capture rates, interleaved: demand depends on p_c only
     runs = [(n, [f"corridor.lanes={lanes}", f"demand.pc={pc}"])
-            for n, (pc, lanes) in enumerate((pc, lanes) for pc in range(8)
-                                            for lanes in range(5))]  # fmt: skip
-    jobs = grid.batches(runs, workers=2, runs_per_job=None)
-    assert len(jobs) == 4 and sorted(n for job in jobs for n, _ in job) == list(range(40))
-    for job in jobs:
-        assert len(job) == 10 and len({grid.demand_group(o) for _, o in job}) == 2
-    # one demand for every run: split so that both workers have work
-    same = [(n, [f"corridor.lanes={n}"]) for n in range(4)]
-    assert [[n for n, _ in job] for job in grid.batches(same, 2, None)] == [[0, 1], [2, 3]]
-    assert [len(job) for job in grid.batches(runs, 2, runs_per_job=3)] == [3, 2] * 8
+            for n, (lanes, pc) in enumerate((lanes, pc) for lanes in range(5)
+                                            for pc in range(8))]  # fmt: skip
+    ordered, starts = grid.queue(runs, workers=2, runs_per_job=None)
+    assert sorted(n for n, _ in ordered) == list(range(40)) and starts == [0, 20]
+    groups = [grid.demand_group(o) for _, o in ordered]
+    assert [groups[k] for k in range(0, 40, 5)] == [(f"demand.pc={pc}",) for pc in range(8)]
+    assert all(groups[k] == groups[k - k % 5] for k in range(40))  # each group's 5 runs together
+    # a job starts at a demand group's first run when one is within half a share
+    assert grid.queue(runs, workers=3, runs_per_job=None)[1] == [0, 15, 25]
+    # one demand for every run: even starts, so that both workers have work
+    same = [(n, [f"corridor.lanes={n}"]) for n in range(5)]
+    assert grid.queue(same, 2, None) == (same, [0, 2])
+    assert grid.queue(runs, 2, runs_per_job=10)[1] == [0, 10, 20, 30]
+    assert grid.queue(runs[:1], 2, None)[1] == [0] and grid.queue([], 2, None) == ([], [])
     assert grid.demand_group(["corridor=pair", "corridor.lanes=2", "dispatch.cap=3"]) == (
         "corridor=pair", "dispatch.cap=3")  # fmt: skip

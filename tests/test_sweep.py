@@ -76,9 +76,11 @@ def test_the_multirun_shows_progress_shares_demand_and_skips_run_figures(four_ru
     assert f"results: {sweep / 'results.parquet'}" in proc.stdout
     assert "Joblib.Parallel" not in proc.stdout + proc.stderr  # Hydra's per-job listing: --verbose
     assert "#0 :" not in proc.stdout + proc.stderr
-    # four runs that differ in lanes and weights only: one demand per launched job (two)
+    # four runs that differ in lanes and weights only: at most one demand per launched job
+    # (two), whichever job took which run
     records = [json.loads(p.read_text()) for p in sorted(sweep.glob("[0-9]*/run.json"))]
-    assert sorted(r["demand"] for r in records) == ["loaded", "loaded", "shared", "shared"]
+    loaded = [r["job"] for r in records if r["demand"] == "loaded"]
+    assert 1 <= len(loaded) == len(set(loaded)) <= 2 and {r["job"] for r in records} <= {0, 1}
     assert not list(sweep.glob("[0-9]*/*.png"))
     for name in ("sweep_lines.png", "heatmap_passengers_served.png", "heatmap_shortfall.png",
                  "heatmap_mean_utilization.png", "heatmap_waste.png"):  # fmt: skip

@@ -4,21 +4,23 @@ public Hydra interfaces only, and what importing the light modules loads."""
 
 from __future__ import annotations
 
+import contextlib
 import io
 import json
 import re
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
+from omegaconf import OmegaConf, open_dict, read_write
 
-from uamdac.sweep import folders, progress, records
+from uamdac.sweep import folders, job, progress, records
 from uamdac.sweep.gather import replicate_keys, summary
 from uamdac.sweep.grid import GridError
 from uamdac.sweep.job import Configs
@@ -49,6 +51,32 @@ def test_a_run_config_varied_in_place_is_the_composed_one():
         assert OmegaConf.to_yaml(configs(base), resolve=True) == OmegaConf.to_yaml(
             composed(base), resolve=True
         )
+
+
+def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(tmp_path):
+    runs = [(n, ["corridor.lanes=2", f"policy.c_s={c_s}", "policy.names=[fixed_split]"])
+            for n, c_s in enumerate((0.1, 0.2, 0.3, 0.4, 0.5))]  # fmt: skip
+    job.write_queue(tmp_path, runs, [0, 2])
+    progress.reset(tmp_path)  # as the sweeper does before launching
+    assert job.claim(tmp_path, 2) and not job.claim(tmp_path, 2)  # job 1 took its first run
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        cfg = compose(config_name="config", overrides=runs[2][1], return_hydra_config=True)
+    with open_dict(cfg):
+        hydra_cfg = cfg.pop("hydra")
+    with read_write(hydra_cfg), open_dict(hydra_cfg):
+        hydra_cfg.sweep.dir, hydra_cfg.job.num = str(tmp_path), 1
+    # job 1 (whose config Hydra composed for run 2) goes on from 3, wraps round, skips run 2
+    outcomes = job.run_job(cfg, hydra_cfg)
+    assert [(o["run"], o["status"]) for o in outcomes] == [(n, "ok") for n in (3, 4, 0, 1)]
+    assert not (tmp_path / "2").exists()
+    for num, overrides in runs[:2] + runs[3:]:
+        record = json.loads((tmp_path / str(num) / "run.json").read_text())
+        assert record["job"] == 1 and record["overrides"] == overrides
+        config = OmegaConf.load(tmp_path / str(num) / ".hydra" / "config.yaml")
+        assert config.policy.c_s == float(overrides[1].split("=")[1])
+    assert job.run_job(cfg, hydra_cfg) == []  # every run claimed: the job ends at once
+    job.write_queue(tmp_path, runs, [0, 2])  # a new launch into the folder clears the claims
+    assert job.claim(tmp_path, 2)
 
 
 GRID = {"grid": "abc", "runs": 4, "swept": ["corridor.lanes"]}
@@ -212,3 +240,52 @@ def test_importing_the_light_modules_loads_neither_pyomo_nor_matplotlib():
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip
     assert proc.stdout.strip() == "False"
+
+
+def test_figures_drawn_on_two_processes_are_all_written_and_a_failed_share_is_redrawn(tmp_path):
+    import os
+
+    from uamdac.plots import Drawing, draw_all
+
+    parent = os.getpid()
+
+    def figure(name, fail_in_copy=False, hang_in_copy=False):
+        path = tmp_path / name
+
+        def draw():
+            if os.getpid() != parent and fail_in_copy:
+                raise RuntimeError("only the forked copy fails")
+            if os.getpid() != parent and hang_in_copy:
+                time.sleep(60)
+            path.write_text(f"{name} by {'parent' if os.getpid() == parent else 'copy'}")
+
+        return Drawing(path, 1.0, draw)
+
+    names = [f"f{k}.txt" for k in range(5)]
+    assert draw_all([figure(n) for n in names], workers=2) == [tmp_path / n for n in names]
+    by = {n: (tmp_path / n).read_text().split(" by ")[1] for n in names}
+    assert sorted(by.values()) == ["copy", "copy", "parent", "parent", "parent"]  # cost 3 : 2
+    # the copy's share failed (or hung past the timeout): this process draws it again
+    for broken in ({"fail_in_copy": True}, {"hang_in_copy": True}):
+        for n in names:
+            (tmp_path / n).unlink()
+        drawings = [figure(n, **broken) for n in names]
+        assert draw_all(drawings, workers=2, timeout=1.0) == [tmp_path / n for n in names]
+        assert {(tmp_path / n).read_text().split(" by ")[1] for n in names} == {"parent"}
+
+    # a figure that fails here raises here, and the copy is stopped and reaped
+    def children() -> set[int]:  # zombies included: a child not reaped is still listed
+        out = set()
+        for stat in Path("/proc").glob("[0-9]*/stat"):
+            with contextlib.suppress(OSError, IndexError, ValueError):
+                if int(stat.read_text().rsplit(")", 1)[1].split()[1]) == parent:
+                    out.add(int(stat.parent.name))
+        return out
+
+    before = children()
+    bad = [figure(n) for n in names[:2]] + [Drawing(tmp_path / "x", 9.0, lambda: 1 / 0)]
+    with pytest.raises(ZeroDivisionError):
+        draw_all(bad, workers=2)
+    assert children() == before  # the copy was stopped and reaped
+    assert draw_all([figure("alone.txt")], workers=2) == [tmp_path / "alone.txt"]
+    assert (tmp_path / "alone.txt").read_text() == "alone.txt by parent"

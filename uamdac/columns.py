@@ -277,10 +277,9 @@ def conform(frame: pd.DataFrame) -> pd.DataFrame:
         if categorical:
             if series.dtype != STR:  # object text or pd.NA strings: one string dtype first
                 series = series.astype(STR)
-            coded = series.astype("category")  # sorted categories; reorder by first appearance
-            codes = coded.cat.codes.to_numpy()
-            first = pd.unique(codes[codes >= 0])
-            out[name] = coded.cat.reorder_categories(coded.cat.categories[first])
+            codes, first = pd.factorize(series)  # categories in order of first appearance
+            kind = pd.CategoricalDtype(pd.Index(first, dtype=STR))
+            out[name] = pd.Categorical.from_codes(codes, dtype=kind)
         else:
             out[name] = series.astype(STR)
     out.attrs = dict(frame.attrs)

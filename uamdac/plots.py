@@ -8,8 +8,12 @@ tidy tables alone, and saved atomically (temporary file, then rename).
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import time
+import warnings
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -49,6 +53,66 @@ def save(fig: plt.Figure, path: Path) -> Path:
     plt.close(fig)
     os.replace(tmp, path)
     return path
+
+
+@dataclass(frozen=True)
+class Drawing:
+    """A figure to draw: the file it is saved to, its expected cost (any unit, for sharing the
+    work) and the call that draws and saves it."""
+
+    path: Path
+    cost: float
+    draw: Callable[[], object]
+
+
+def processes() -> int:
+    """The cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def draw_all(drawings: Sequence[Drawing], workers: int = 1, timeout: float = 300.0) -> list[Path]:
+    """Draw every figure; with ``workers`` >= 2, where the platform forks, a forked copy of this
+    process (its tables already in memory: nothing to pickle or import) draws about half the
+    cost while this process draws the rest. The copy's figures are written before this returns;
+    a copy that fails, or has not finished after ``timeout`` seconds, leaves its figures to this
+    process, so any error is raised here, once."""
+    if workers < 2 or len(drawings) < 2 or not hasattr(os, "fork"):
+        for drawing in drawings:
+            drawing.draw()
+        return [d.path for d in drawings]
+    mine: list[Drawing] = []
+    theirs: list[Drawing] = []
+    for drawing in sorted(drawings, key=lambda d: -d.cost):  # largest first, to the lighter side
+        side = mine if sum(d.cost for d in mine) <= sum(d.cost for d in theirs) else theirs
+        side.append(drawing)
+    with warnings.catch_warnings():  # Python >= 3.12 warns of a fork beside other threads
+        warnings.simplefilter("ignore", DeprecationWarning)
+        pid = os.fork()
+    if pid == 0:  # the copy: draw its share, then leave at once (none of the parent's exit hooks)
+        code = 1
+        try:
+            for drawing in theirs:
+                drawing.draw()
+            code = 0
+        finally:
+            os._exit(code)
+    try:
+        for drawing in mine:
+            drawing.draw()
+    except BaseException:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        raise
+    deadline = time.monotonic() + timeout
+    while (ended := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
+        time.sleep(0.005)
+    if ended[0] == 0:  # still drawing after the timeout: stop it
+        os.kill(pid, signal.SIGKILL)
+        ended = os.waitpid(pid, 0)
+    if os.waitstatus_to_exitcode(ended[1]) != 0:
+        for drawing in theirs:
+            drawing.draw()
+    return [d.path for d in drawings]
 
 
 def clock_hours(frame: pd.DataFrame) -> np.ndarray:
@@ -746,9 +810,11 @@ def write_sweep_figures(
     metrics: Sequence[str] | None = None,
     policy: str | None = None,
     where: dict[str, str] | None = None,
+    workers: int = 1,
 ) -> list[Path]:
     """The sweep figures of a results table: the four-panel lines (``sweep_lines.png``) and,
-    over two swept keys, one heatmap per metric (``heatmap_<metric>.png``).
+    over two swept keys, one heatmap per metric (``heatmap_<metric>.png``), drawn on up to
+    ``workers`` processes (:func:`draw_all`).
 
     Unset options (``where`` included) come from the sweep's ``hydra.sweeper.figures``
     (stored in the table), else
@@ -779,29 +845,25 @@ def write_sweep_figures(
     mean = f", mean and 95 % CI of {points} runs per point" if points > 1 else ""
     filters = "".join(f", {k}={v}" for k, v in (where or {}).items() if k != "mode")
     shown = f" ({frame.attrs['mode'] or 'one mode'}, {frame.attrs['runs']} runs)"
-    written = [
-        sweep_lines(
-            frame,
-            x,
-            y,
-            metrics,
-            f"{who}, sweep over {over}{filters}{mean}{shown}",
-            outdir / "sweep_lines.png",
-        )
-    ]
+    lines = outdir / "sweep_lines.png"
+    title = f"{who}, sweep over {over}{filters}{mean}{shown}"
+    # costs as measured on the card sweep: the four-panel lines take about two heatmaps
+    drawings = [Drawing(lines, 2.0, lambda: sweep_lines(frame, x, y, metrics, title, lines))]
     if y and y != "policy" and frame[y].nunique() > 1:
         for metric in metrics:
-            title = f"{who}: {label(metric)}{filters}{mean}{shown}"
+            title_m = f"{who}: {label(metric)}{filters}{mean}{shown}"
             path = outdir / f"heatmap_{safe_name(metric)}.png"
-            written.append(sweep_heatmap(frame, x, y, metric, title, path))
+            drawings.append(Drawing(path, 1.0, lambda m=metric, t=title_m, p=path:
+                                    sweep_heatmap(frame, x, y, m, t, p)))  # fmt: skip
     for name in spec.get("extra", []):
         if name not in EXTRA_FIGURES:
             raise UamdacError(
                 f"hydra.sweeper.figures.extra: unknown figure {name!r}; "
                 f"choose from {', '.join(EXTRA_FIGURES)}"
             )
-        written.append(EXTRA_FIGURES[name](results, outdir / f"{name}.png"))
-    return written
+        path = outdir / f"{name}.png"
+        drawings.append(Drawing(path, 2.0, lambda n=name, p=path: EXTRA_FIGURES[n](results, p)))
+    return draw_all(drawings, workers)
 
 
 EXTRA_FIGURES = {"forecast_degradation": forecast_degradation}
@@ -840,7 +902,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         metrics = list(dict.fromkeys(args.metric)) if args.metric else None
         with staged(outdir) as stage:  # every figure, or none when one fails
             written = write_sweep_figures(results, stage, args.x, args.y, metrics, args.policy,
-                                          where)  # fmt: skip
+                                          where, workers=processes())  # fmt: skip
     except UamdacError as exc:
         print(f"uamdac.plots: error: {exc}", file=sys.stderr)
         return 2

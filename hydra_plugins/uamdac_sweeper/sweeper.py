@@ -4,8 +4,8 @@ parser and the config loader).
 
 It expands colon ranges wherever they appear (:mod:`uamdac.sweep.grid`), refuses a grid over
 ``max_runs`` before anything launches, claims the sweep folder (:mod:`uamdac.sweep.folders`),
-skips runs already complete, packs the rest into a few jobs that share demand
-(:func:`uamdac.sweep.grid.batches`) and hands those to the launcher (joblib, submitit, …),
+skips runs already complete, queues the rest for one job per worker, runs that share demand
+together (:func:`uamdac.sweep.grid.queue`), hands the jobs to the launcher (joblib, submitit, …),
 shows done/total with an ETA while they run, and then gathers ``results.parquet`` (failed runs
 included), ``summary.parquet`` over replicate keys, and the sweep figures
 (:mod:`uamdac.sweep.gather`). Unlike Hydra's basic sweeper it never stops at a failed run.
@@ -74,8 +74,8 @@ class UamdacSweeperConf:
     max_runs: int = 10_000
     """A grid with more runs is refused before anything launches (a mistyped step)."""
     runs_per_job: int | None = None
-    """Runs handed to one launched job, run one after another in its process; ``null``: about
-    two jobs per worker (``hydra.launcher.n_jobs``), runs that share demand together."""
+    """Runs that make one launched job's share (a job whose share is done takes over runs no
+    job has started); ``null``: one job per worker (``hydra.launcher.n_jobs``)."""
     resume: bool = False
     """Run into a ``hydra.sweep.dir`` that holds a different grid, keeping the runs whose
     overrides match (a folder holding the same grid is always resumed)."""
@@ -187,13 +187,17 @@ class UamdacSweeper(Sweeper):
                              self.resume)  # fmt: skip
 
     def sweep(self, arguments: list[str]) -> Any:
-        from uamdac.sweep import folders, gather, progress, records
-        from uamdac.sweep.job import write_manifest
+        from uamdac.sweep import folders, progress, records  # gather (pandas) waits: _preload
+        from uamdac.sweep.job import write_queue
 
         assert self.config is not None and self.hydra_context is not None
         started = time.monotonic()
         for name in LAUNCHER_LOGGERS:
             logging.getLogger(name).setLevel(logging.INFO if self.verbose else logging.WARNING)
+        if self.runs_per_job is not None and self.runs_per_job < 1:
+            raise grid.GridError(
+                f"hydra.sweeper.runs_per_job: must be >= 1 or null, got {self.runs_per_job}"
+            )
         parser = OverridesParser.create(config_loader=self.hydra_context.config_loader)
         texts = [f"{k}={v}" for k, v in self.params.items()] + list(arguments)
         the_grid = grid.build(parser.parse_overrides(texts), self.config, self.max_runs)
@@ -213,31 +217,34 @@ class UamdacSweeper(Sweeper):
                     progress.mark(sweep_dir, num, "skipped")
                 else:
                     todo.append((num, overrides))
-            jobs = grid.batches(todo, self.workers(), self.runs_per_job)
-            launched = []
-            for k, job in enumerate(jobs):
-                write_manifest(sweep_dir, k, job)
-                launched.append([*job[0][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}"])
+            queued, starts = grid.queue(todo, self.workers(), self.runs_per_job)
+            write_queue(sweep_dir, queued, starts)
+            launched = [[*queued[start][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}"]
+                        for k, start in enumerate(starts)]  # fmt: skip
             if self.verbose:
                 for num, overrides in todo:
                     self.say(f"#{num} : {' '.join(overrides)}")
             where = f" into {sweep_dir}" if moved else ""
             self.say(f"[sweep] {len(runs)} runs ({len(runs) - len(todo)} complete already) in "
-                     f"{len(jobs)} jobs on {self.workers()} workers{where}")  # fmt: skip
+                     f"{len(starts)} jobs on {self.workers()} workers{where}")  # fmt: skip
             mode = progress.mode_for(self.quiet)
             # the parent only waits while the jobs run: load what gathering and drawing need
             threading.Thread(target=_preload, name="sweep-preload", daemon=True).start()
             with progress.watch(sweep_dir, len(runs), mode):
                 returns = self.launcher.launch(launched, initial_job_idx=0) if launched else []
             outcomes = {n: o for n, o in progress.ended(sweep_dir).items()}
-            for ret, job in zip(returns, jobs, strict=True):
+            lost = None
+            for ret in returns:
                 try:
                     for outcome in ret.return_value or []:
                         outcomes[int(outcome["run"])] = outcome
                 except Exception as exc:  # the whole job failed (e.g. its config)
-                    message = str(exc).strip().splitlines()[0] if str(exc).strip() else repr(exc)
-                    for num, _ in job:
-                        outcomes.setdefault(num, {"status": "failed", "error": message})
+                    lost = lost or (str(exc).strip().splitlines()[0] if str(exc).strip()
+                                    else repr(exc))  # fmt: skip
+            for num, _ in todo if lost else ():  # runs no job ran: the failed job's reason
+                outcomes.setdefault(num, {"status": "failed", "error": lost})
+            from uamdac.sweep import gather
+
             return gather.finish(sweep_dir, runs, outcomes, the_grid.swept, self.figures,
                                  self.replicate, time.monotonic() - started,
                                  say=self.say)  # fmt: skip

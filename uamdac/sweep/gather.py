@@ -154,7 +154,7 @@ def finish(
         from uamdac import plots
 
         try:
-            paths = plots.write_sweep_figures(results, sweep_dir)
+            paths = plots.write_sweep_figures(results, sweep_dir, workers=plots.processes())
             say(f"figures: {sweep_dir} ({', '.join(p.name for p in paths)})")
         except UamdacError as exc:
             say(f"figures: not drawn: {exc}")

@@ -1,5 +1,5 @@
 """The grid of a sweep: every key's values (colon ranges expanded wherever they appear), the
-size guard, and the batches of runs handed to the launcher.
+size guard, and the order in which the launched jobs take the runs.
 
 Hydra applies every override that is not a sweep to the typed primary config before any
 sweeper exists, so ``corridor.lanes=2:10`` would fail there as "could not be converted to
@@ -228,29 +228,34 @@ Run = tuple[int, list[str]]
 """A run of the grid: its number (its folder ``<sweep>/<number>``) and its overrides."""
 
 
-def batches(runs: Sequence[Run], workers: int, runs_per_job: int | None) -> list[list[Run]]:
-    """The runs grouped into launched jobs, runs that share demand kept together.
+def queue(
+    runs: Sequence[Run], workers: int, runs_per_job: int | None
+) -> tuple[list[Run], list[int]]:
+    """The runs in the order the launched jobs take them, runs that share demand next to each
+    other, and each job's first run (its index in that order).
 
-    ``runs_per_job`` cuts each demand group into jobs of at most that many runs. Unset, the
-    groups are packed into about two jobs per worker (fewer jobs: less launching; two per
-    worker: the last job to finish leaves the other worker idle for a short time only), and a
-    group is split when there are fewer groups than workers."""
+    A job runs on from its first run, wrapping round at the end, and skips every run another job
+    has taken (:func:`uamdac.sweep.job.run_job` claims a run before running it): each job's
+    config is composed once and no worker idles while a run is left. ``runs_per_job`` unset
+    gives one job per worker; set, one job per that many runs (e.g. to spread a cluster's
+    start-ups). A job starts at the start of a demand group when one is within half a share of
+    its even start, so a demand is seldom loaded by two jobs."""
     groups: dict[tuple[str, ...], list[Run]] = {}
     for run in runs:
         groups.setdefault(demand_group(run[1]), []).append(run)
-    parts = list(groups.values())
-    if runs_per_job is not None:
-        return [g[i : i + runs_per_job] for g in parts for i in range(0, len(g), runs_per_job)]
-    wanted = min(len(runs), max(min(len(parts), 2 * workers), workers))
-    while len(parts) < wanted:
-        parts.sort(key=len)
-        largest = parts.pop()
-        half = (len(largest) + 1) // 2
-        parts += [largest[:half], largest[half:]]
-    jobs: list[list[Run]] = [[] for _ in range(min(wanted, len(parts)))]
-    for part in sorted(parts, key=len, reverse=True):
-        min(jobs, key=len).extend(part)
-    return [job for job in jobs if job]  # a job's runs in group order: shared demand stays hot
+    ordered = [run for group in groups.values() for run in group]
+    if not ordered:
+        return [], []
+    share = runs_per_job or math.ceil(len(ordered) / max(1, workers))
+    jobs = math.ceil(len(ordered) / share)
+    bounds = [0, *itertools.accumulate(len(g) for g in groups.values())][:-1]
+    starts: list[int] = []
+    for k in range(jobs):
+        even = round(k * len(ordered) / jobs)
+        near = min(bounds, key=lambda b, e=even: (abs(b - e), b))
+        start = near if abs(near - even) <= share / 2 else even
+        starts.append(start if not starts or start > starts[-1] else even)
+    return ordered, sorted(set(starts))
 
 
 def defer_range(text: str, parser: Any) -> str:

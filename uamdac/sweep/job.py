@@ -1,13 +1,19 @@
-"""One launched job of a sweep: its runs, one after another, in this process.
+"""One launched job of a sweep: runs, one after another, in this process.
 
-The sweeper hands the launcher a few jobs, each a list of runs (``<sweep>/.jobs/<job>.json``)
-that share demand where they can. Hydra composes the job's config once, for its first run;
-every other run's config is that config with the run's own values set (:class:`Configs`),
-which is exactly what composing it would give for plain ``key=value`` overrides, and a real
-composition (Hydra's compose API) for anything else (a group choice, ``+key``, ``~key``).
-Each run then ends in :func:`uamdac.app.produce` — the command line's and the Python API's
-function — and writes its folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and
-``overrides.yaml``, its log ``uamdac.log``, its tables, and its record ``run.json``.
+The sweeper hands the launcher one job per worker and writes the runs, in the order the jobs
+take them (runs that share demand next to each other), to ``<sweep>/.jobs/runs.json``, and
+each job's first run to ``<sweep>/.jobs/<job>.json`` (:func:`uamdac.sweep.grid.queue`). A job
+goes on from its first run, wrapping round, and claims each run before running it
+(``.jobs/claims/<run>``, created exclusively): a run another job has claimed is skipped, so
+every run runs once and a worker whose share is done takes over the runs left.
+
+Hydra composes the job's config once, for its first run; every other run's config is that
+config with the run's own values set (:class:`Configs`), which is exactly what composing it
+would give for plain ``key=value`` overrides, and a real composition (Hydra's compose API) for
+anything else (a group choice, ``+key``, ``~key``). Each run then ends in
+:func:`uamdac.app.produce` — the command line's and the Python API's function — and writes its
+folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and ``overrides.yaml``,
+its log ``uamdac.log``, its tables, and its record ``run.json``.
 
 A run that fails for any reason (bad input, a failed solve, an unwritable folder) is recorded
 as failed and the job goes on with the next. The job stops within a second when the sweep's
@@ -20,6 +26,7 @@ import contextlib
 import json
 import logging
 import os
+import shutil
 import socket
 import threading
 import time
@@ -42,19 +49,40 @@ ORPHANED_EXIT = 3
 _watched: set[int] = set()
 
 
+QUEUE = "runs.json"
+CLAIMS = "claims"
+
+
 def manifest_path(sweep_dir: Path, job: int) -> Path:
     return sweep_dir / JOBS / f"{job}.json"
 
 
-def write_manifest(sweep_dir: Path, job: int, runs: Sequence[Run]) -> None:
-    """The runs of launched job ``job``, and the process that waits for them."""
-    path = manifest_path(sweep_dir, job)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    body = {"runs": [[n, list(o)] for n, o in runs], "parent": os.getpid(),
-            "host": socket.gethostname()}  # fmt: skip
+def _write_json(path: Path, body: Any) -> None:
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(json.dumps(body), encoding="utf-8")
     os.replace(tmp, path)
+
+
+def write_queue(sweep_dir: Path, runs: Sequence[Run], starts: Sequence[int]) -> None:
+    """The runs in the order the jobs take them, each job's first run, the process that waits
+    for them, and no claim left from an earlier launch into this folder."""
+    folder = sweep_dir / JOBS
+    folder.mkdir(parents=True, exist_ok=True)
+    shutil.rmtree(folder / CLAIMS, ignore_errors=True)
+    (folder / CLAIMS).mkdir()
+    _write_json(folder / QUEUE, {"runs": [[n, list(o)] for n, o in runs]})
+    for job, start in enumerate(starts):
+        _write_json(manifest_path(sweep_dir, job), {"start": start, "parent": os.getpid(),
+                                                    "host": socket.gethostname()})  # fmt: skip
+
+
+def claim(sweep_dir: Path, num: int) -> bool:
+    """Take run ``num`` for this job: ``False`` when another job has taken it."""
+    try:
+        os.close(os.open(sweep_dir / JOBS / CLAIMS / str(num), os.O_CREAT | os.O_EXCL))
+    except FileExistsError:
+        return False
+    return True
 
 
 def watch_parent(pid: int, host: str, every: float = 1.0) -> None:
@@ -149,9 +177,9 @@ def config_values(cfg: DictConfig) -> dict[str, Any] | None:
 
 
 def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path,
-            shared: SharedDemand) -> dict[str, Any]:  # fmt: skip
-    """One run of the grid into ``<sweep>/<num>``: ``ok``, ``skipped`` (complete already) or
-    ``failed`` (recorded, never raised)."""
+            shared: SharedDemand, job: int = 0) -> dict[str, Any]:  # fmt: skip
+    """One run of the grid into ``<sweep>/<num>`` by launched job ``job``: ``ok``, ``skipped``
+    (complete already) or ``failed`` (recorded, never raised)."""
     from uamdac.app import produce, typed_config
     from uamdac.corridors import setup
     from uamdac.pipeline import format_summary
@@ -204,7 +232,7 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
             records.write_record(outdir, {
                 "status": "ok", "config_hash": digest, "error": None, "seconds": seconds,
                 "files": files, "overrides": list(overrides), "source": records.source_digest(),
-                "demand": "shared" if was_shared else "loaded"})  # fmt: skip
+                "demand": "shared" if was_shared else "loaded", "job": job})  # fmt: skip
         except OSError as exc:
             message = f"{outdir / RECORD}: cannot be written ({exc.strerror or exc})"
             log.error("run failed: %s", message)
@@ -217,17 +245,22 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
 
 
 def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
-    """The launched job ``hydra.job.num``: each of its runs (its manifest) in turn."""
-    sweep_dir = Path(hydra_cfg.sweep.dir)
-    manifest = json.loads(manifest_path(sweep_dir, int(hydra_cfg.job.num)).read_text())
+    """The launched job ``hydra.job.num``: from its first run on, every run no other job has
+    claimed (see the module docstring), each in turn."""
+    sweep_dir, job = Path(hydra_cfg.sweep.dir), int(hydra_cfg.job.num)
+    manifest = json.loads(manifest_path(sweep_dir, job).read_text())
     watch_parent(int(manifest["parent"]), str(manifest["host"]))
     quiet_console()
-    runs: list[Run] = [(int(n), list(o)) for n, o in manifest["runs"]]
+    runs: list[Run] = [(int(n), list(o)) for n, o in
+                       json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]]  # fmt: skip
+    start = int(manifest["start"])
     groups = list(hydra_cfg.runtime.choices.keys())
-    configs = Configs(cfg, runs[0][1], groups, hydra_cfg.job.config_name)
+    configs = Configs(cfg, runs[start][1], groups, hydra_cfg.job.config_name)
     shared = SharedDemand()
     outcomes = []
-    for num, overrides in runs:
+    for num, overrides in runs[start:] + runs[:start]:
+        if not claim(sweep_dir, num):
+            continue
         try:
             run_cfg = configs(overrides)
         except Exception as exc:  # a combination that only fails together
@@ -236,5 +269,5 @@ def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
                 progress.mark(sweep_dir, num, "failed", message)
             outcomes.append({"run": num, "status": "failed", "error": message})
             continue
-        outcomes.append(run_one(num, overrides, run_cfg, sweep_dir, shared))
+        outcomes.append(run_one(num, overrides, run_cfg, sweep_dir, shared, job))
     return outcomes
