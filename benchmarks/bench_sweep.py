@@ -12,7 +12,8 @@
   2-worker wall ratio depends on that share);
 * the same sweep run again into its folder: every run complete, all skipped.
 
-Each repeat is a whole sweep and a whole loop (~15 s and ~30 s), so at most 2 repeats; the two
+Each repeat is a whole sweep, its resume, a 1-worker sweep and a whole loop (~35 s), so at most 3
+repeats; the two
 are measured alternately so that a busy machine weighs on both alike.
 """
 
@@ -54,7 +55,7 @@ def timed(command: list[str]) -> tuple[float, float]:
 
 def run(repeats: int) -> list[Row]:
     sweeps, singles, loops, resumes = [], [], [], []
-    for _ in range(max(1, min(repeats, 2))):
+    for _ in range(max(1, min(repeats, 3))):
         with tempfile.TemporaryDirectory() as tmp:
             command = [sys.executable, "-m", "uamdac", *CARD, f"hydra.sweep.dir={tmp}/card"]
             sweeps.append(timed(command)[0])

@@ -7,6 +7,7 @@ tidy tables alone, and saved atomically (temporary file, then rename).
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
@@ -99,13 +100,14 @@ def draw_all(drawings: Sequence[Drawing], workers: int = 1, timeout: float = 300
     try:
         for drawing in mine:
             drawing.draw()
-    except BaseException:
-        os.kill(pid, signal.SIGKILL)
-        os.waitpid(pid, 0)
+        deadline = time.monotonic() + timeout
+        while (ended := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
+            time.sleep(0.005)
+    except BaseException:  # an error or Ctrl-C here: the copy stops too, and is reaped
+        with contextlib.suppress(ChildProcessError, ProcessLookupError):
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
         raise
-    deadline = time.monotonic() + timeout
-    while (ended := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
-        time.sleep(0.005)
     if ended[0] == 0:  # still drawing after the timeout: stop it
         os.kill(pid, signal.SIGKILL)
         ended = os.waitpid(pid, 0)
