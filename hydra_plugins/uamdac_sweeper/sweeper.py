@@ -106,7 +106,7 @@ def _quote(text: str) -> str:
 
 
 class UamdacSweeper(Sweeper):
-    """Colon ranges, a guarded grid, one claimed folder, batched runs, all of them run, one
+    """Colon ranges, a guarded grid, one claimed folder, queued runs, all of them run, one
     results table."""
 
     def __init__(

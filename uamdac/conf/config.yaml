@@ -12,7 +12,7 @@ defaults:
   - evaluate: default
   - _self_
   - sweep: null                      # sweep=NAME loads uamdac/sweeps/NAME.yaml (a declared sweep)
-  # Multiruns: colon ranges, batched runs, all of them run, one results.parquet
+  # Multiruns: colon ranges, queued runs, all of them run, one results.parquet
   # (hydra_plugins/uamdac_sweeper, uamdac/sweep/), two joblib workers
   # (uamdac/conf/hydra/launcher/two_cores.yaml). The launcher is chosen
   # here because Hydra ignores a launcher override inside a sweep file for multirun;

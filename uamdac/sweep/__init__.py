@@ -6,7 +6,7 @@ One job per module:
 
 * :mod:`~uamdac.sweep.ranges` — the colon range ``start:stop[:step]`` as exact decimals;
 * :mod:`~uamdac.sweep.grid` — the swept values of every key (colon ranges expanded wherever
-  they appear), the grid's size guard, and the batches of runs handed to the launcher;
+  they appear), the grid's size guard, and the queue the launched jobs take their runs from;
 * :mod:`~uamdac.sweep.folders` — a sweep folder claimed by one sweep at a time;
 * :mod:`~uamdac.sweep.records` — each run's ``run.json``, what makes a run complete;
 * :mod:`~uamdac.sweep.shared` — demand shared by the runs that have the same demand keys;

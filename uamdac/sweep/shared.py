@@ -1,7 +1,7 @@
 """Demand shared by the runs of a job that have the same demand keys.
 
-A job's runs are grouped so that runs differing only in corridor, policy, solver or
-evaluation settings sit together (:func:`uamdac.sweep.grid.batches`); the job loads their
+The queue puts runs differing only in corridor, policy, solver or evaluation settings next
+to each other (:func:`uamdac.sweep.grid.queue`), so a job takes them in turn; the job loads their
 demand once and hands it to each run. The key is computed from the run's typed config, so the
 grouping is an optimisation and never decides what a run gets.
 """
