@@ -323,6 +323,30 @@ def test_a_resume_reruns_broken_runs_and_an_unwritable_run_folder_fails_alone(tm
     )
 
 
+def test_a_sweep_subdir_names_the_run_folders_and_resumes_them(tmp_path):
+    sweep = tmp_path / "named"
+    command = ("-m", "corridor.lanes=2,4", "policy.names=[fixed_split]",
+               "hydra.sweep.subdir=lanes_${hydra.job.override_dirname}",
+               f"hydra.sweep.dir={sweep}")  # fmt: skip
+    proc = uamdac(*command)
+    assert proc.returncode == 0, proc.stderr
+    results = pd.read_parquet(sweep / "results.parquet")
+    folders = {"lanes_corridor.lanes=2,policy.names=[fixed_split]",
+               "lanes_corridor.lanes=4,policy.names=[fixed_split]"}  # fmt: skip
+    assert set(results["run_dir"]) == folders
+    for folder, lanes in results.groupby("run_dir")["corridor.lanes"].first().items():
+        assert json.loads((sweep / folder / "run.json").read_text())["overrides"][0] == (
+            f"corridor.lanes={lanes}")  # fmt: skip
+    assert not list(sweep.glob("[0-9]*"))
+    again = uamdac(*command)
+    assert "(2 ok, 2 of them skipped as already complete, 0 failed)" in again.stdout
+    bad = uamdac("-m", "corridor.lanes=2,4", "hydra.sweep.subdir=one",
+                 f"hydra.sweep.dir={tmp_path / 'bad'}")  # fmt: skip
+    assert bad.returncode == 2 and not (tmp_path / "bad").exists()
+    assert bad.stderr.strip() == ("uamdac: error: hydra.sweep.subdir=one: runs 0 and 1 would "
+                                  "share the folder 'one'")  # fmt: skip
+
+
 @pytest.mark.slow
 def test_replicated_seeds_give_a_summary_and_figures_with_intervals(tmp_path):
     sweep = tmp_path / "seeds"

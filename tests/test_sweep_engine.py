@@ -56,7 +56,8 @@ def test_a_run_config_varied_in_place_is_the_composed_one():
 def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(tmp_path):
     runs = [(n, ["corridor.lanes=2", f"policy.c_s={c_s}", "policy.names=[fixed_split]"])
             for n, c_s in enumerate((0.1, 0.2, 0.3, 0.4, 0.5))]  # fmt: skip
-    job.write_queue(tmp_path, runs, [0, 2])
+    names = {n: f"run{n}" for n, _ in runs}
+    job.write_queue(tmp_path, runs, [0, 2], names)
     progress.reset(tmp_path)  # as the sweeper does before launching
     assert job.claim(tmp_path, 2) and not job.claim(tmp_path, 2)  # job 1 took its first run
     with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
@@ -68,15 +69,37 @@ def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(
     # job 1 (whose config Hydra composed for run 2) goes on from 3, wraps round, skips run 2
     outcomes = job.run_job(cfg, hydra_cfg)
     assert [(o["run"], o["status"]) for o in outcomes] == [(n, "ok") for n in (3, 4, 0, 1)]
-    assert not (tmp_path / "2").exists()
+    assert not (tmp_path / "run2").exists()
     for num, overrides in runs[:2] + runs[3:]:
-        record = json.loads((tmp_path / str(num) / "run.json").read_text())
+        record = json.loads((tmp_path / f"run{num}" / "run.json").read_text())
         assert record["job"] == 1 and record["overrides"] == overrides
-        config = OmegaConf.load(tmp_path / str(num) / ".hydra" / "config.yaml")
+        config = OmegaConf.load(tmp_path / f"run{num}" / ".hydra" / "config.yaml")
         assert config.policy.c_s == float(overrides[1].split("=")[1])
     assert job.run_job(cfg, hydra_cfg) == []  # every run claimed: the job ends at once
     job.write_queue(tmp_path, runs, [0, 2])  # a new launch into the folder clears the claims
     assert job.claim(tmp_path, 2)
+
+
+def test_run_folders_are_named_by_the_sweep_subdir_or_refused_in_one_line():
+    job_node = OmegaConf.create({"name": "uamdac", "config": {"override_dirname": {
+        "kv_sep": "=", "item_sep": ",", "exclude_keys": ["demand.seed"]}}})  # fmt: skip
+    runs = [(0, ["demand.seed=1", "corridor.lanes=4", "demand.pc=0.1"]),
+            (1, ["demand.seed=1", "corridor.lanes=2", "demand.pc=0.1"])]  # fmt: skip
+    assert folders.run_names("${hydra.job.num}", runs, job_node) == {0: "0", 1: "1"}
+    assert folders.run_names("${hydra.job.override_dirname}", runs, job_node) == {
+        0: "corridor.lanes=4,demand.pc=0.1", 1: "corridor.lanes=2,demand.pc=0.1"}  # fmt: skip
+    assert folders.run_names("${hydra.job.name}/${hydra.job.num}", runs, job_node)[1] == "uamdac/1"
+    for pattern, message in (
+        ("${corridor.lanes}", r"can be named by \$\{hydra.job.num\}, "),
+        ("same", r"runs 0 and 1 would share the folder 'same'"),
+        ("/tmp/${hydra.job.num}", r"run 0's folder '/tmp/0' is not a plain folder"),
+        ("../${hydra.job.num}", r"not a plain folder inside the sweep folder"),
+        (".jobs", r"'.jobs' is not a plain folder"),
+    ):
+        with pytest.raises(GridError, match=message) as err:
+            folders.run_names(pattern, runs, job_node)
+        assert str(err.value).startswith(f"hydra.sweep.subdir={pattern}: ")
+        assert "\n" not in str(err.value)
 
 
 GRID = {"grid": "abc", "runs": 4, "swept": ["corridor.lanes"]}

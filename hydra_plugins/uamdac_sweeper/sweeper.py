@@ -203,6 +203,8 @@ class UamdacSweeper(Sweeper):
         the_grid = grid.build(parser.parse_overrides(texts), self.config, self.max_runs)
         self.validate(the_grid, parser)
         runs = list(enumerate(the_grid.points()))
+        pattern = OmegaConf.to_container(self.config.hydra.sweep, resolve=False)["subdir"]
+        names = folders.run_names(str(pattern), runs, self.config.hydra.job)
         sweep_dir = self.folder(the_grid)
         try:
             moved = [] if sweep_dir == Path(self.config.hydra.sweep.dir) else [
@@ -213,12 +215,12 @@ class UamdacSweeper(Sweeper):
             progress.reset(sweep_dir)
             todo = []
             for num, overrides in runs:
-                if records.is_complete(sweep_dir / str(num), overrides=overrides):
+                if records.is_complete(sweep_dir / names[num], overrides=overrides):
                     progress.mark(sweep_dir, num, "skipped")
                 else:
                     todo.append((num, overrides))
             queued, starts = grid.queue(todo, self.workers(), self.runs_per_job)
-            write_queue(sweep_dir, queued, starts)
+            write_queue(sweep_dir, queued, starts, names)
             launched = [[*queued[start][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}"]
                         for k, start in enumerate(starts)]  # fmt: skip
             if self.verbose:
@@ -245,7 +247,7 @@ class UamdacSweeper(Sweeper):
                 outcomes.setdefault(num, {"status": "failed", "error": lost})
             from uamdac.sweep import gather
 
-            return gather.finish(sweep_dir, runs, outcomes, the_grid.swept, self.figures,
+            return gather.finish(sweep_dir, runs, names, outcomes, the_grid.swept, self.figures,
                                  self.replicate, time.monotonic() - started,
                                  say=self.say)  # fmt: skip
         except KeyboardInterrupt:

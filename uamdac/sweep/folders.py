@@ -7,6 +7,9 @@
   (a run whose folder holds a complete run of the same overrides is skipped); a folder that
   holds a different grid is refused in one line unless ``hydra.sweeper.resume=true``; a folder
   that a running sweep holds (``.sweep.lock`` of a live process) is refused.
+
+Each run's own folder inside it is ``hydra.sweep.subdir`` (default ``${hydra.job.num}``), named
+once by the sweep's parent for every run (:func:`run_names`).
 """
 
 from __future__ import annotations
@@ -16,11 +19,14 @@ import json
 import os
 import socket
 import time
-from pathlib import Path
+from collections.abc import Sequence
+from pathlib import Path, PurePosixPath
 from typing import Any
 
+from omegaconf import OmegaConf
+
 from uamdac.sweep import LOCK, STATE
-from uamdac.sweep.grid import GridError
+from uamdac.sweep.grid import GridError, Run, key_of
 
 HOST = socket.gethostname()
 
@@ -112,3 +118,48 @@ def claim(folder: Path, timestamped: bool, grid: dict[str, Any], resume: bool) -
 def release(folder: Path) -> None:
     with contextlib.suppress(OSError):
         (folder / LOCK).unlink()
+
+
+NAMING = ("hydra.job.num", "hydra.job.override_dirname", "hydra.job.name")
+"""What a run's folder can be named by (all known before any job runs)."""
+
+
+def override_dirname(overrides: Sequence[str], kv_sep: str = "=", item_sep: str = ",",
+                     exclude_keys: Sequence[str] = ()) -> str:  # fmt: skip
+    """Hydra's ``hydra.job.override_dirname`` of a run: its overrides but ``exclude_keys``,
+    sorted, joined by ``item_sep``, each ``=`` written ``kv_sep``."""
+    kept = sorted(o for o in overrides if key_of(o) not in set(exclude_keys))
+    return item_sep.join(kept).replace("=", kv_sep)
+
+
+def run_names(pattern: str, runs: Sequence[Run], job: Any) -> dict[int, str]:
+    """Each run's folder (relative to the sweep folder) from ``hydra.sweep.subdir``
+    (``pattern``, not resolved), resolved with the run's ``hydra.job.num``,
+    ``hydra.job.override_dirname`` (by ``hydra.job.config.override_dirname``) and
+    ``hydra.job.name`` (``job`` is the ``hydra.job`` node). A pattern naming anything else, a
+    name outside the sweep folder or hidden, and two runs in one folder are one-line errors."""
+    settings = OmegaConf.to_container(job.config.override_dirname, resolve=True)
+    names: dict[int, str] = {}
+    owner: dict[str, int] = {}
+    for num, overrides in runs:
+        node = OmegaConf.create({"hydra": {"job": {
+            "num": num, "name": job.name,
+            "override_dirname": override_dirname(overrides, **settings)}},
+            "subdir": pattern})  # fmt: skip
+        try:
+            name = str(node.subdir)
+        except Exception as exc:
+            reason = str(exc).strip().splitlines()[0]
+            raise GridError(f"hydra.sweep.subdir={pattern}: a run's folder can be named by "
+                            f"{', '.join('${' + k + '}' for k in NAMING)} only "
+                            f"({reason})") from None  # fmt: skip
+        path = PurePosixPath(name)
+        if not name or path.is_absolute() or ".." in path.parts or name.startswith("."):
+            raise GridError(f"hydra.sweep.subdir={pattern}: run {num}'s folder {name!r} is not "
+                            "a plain folder inside the sweep folder")  # fmt: skip
+        if name in owner:
+            raise GridError(f"hydra.sweep.subdir={pattern}: runs {owner[name]} and {num} would "
+                            f"share the folder {name!r}")  # fmt: skip
+        owner[name] = num
+        names[num] = name
+    return names

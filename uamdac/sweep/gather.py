@@ -57,14 +57,14 @@ def override_columns(overrides: Sequence[str]) -> dict[str, Any]:
     return out
 
 
-def gather(sweep_dir: Path, runs: Sequence[Run], outcomes: dict[int, dict[str, Any]],
-           swept: Sequence[str]) -> pd.DataFrame:  # fmt: skip
+def gather(sweep_dir: Path, runs: Sequence[Run], names: dict[int, str],
+           outcomes: dict[int, dict[str, Any]], swept: Sequence[str]) -> pd.DataFrame:  # fmt: skip
     """One table of every run of the grid: each complete run's metrics rows (as its job
-    returned them, else read from its folder), or one ``status=failed`` row with its error and
-    config values."""
+    returned them, else read from its folder ``names[run]``), or one ``status=failed`` row with
+    its error and config values."""
     frames = []
     for num, overrides in runs:
-        outdir = sweep_dir / str(num)
+        outdir = sweep_dir / names[num]
         record = records.read_record(outdir) or {}
         run = {
             "run": num,
@@ -122,6 +122,7 @@ def summary(results: pd.DataFrame, replicate: Sequence[str]) -> pd.DataFrame:
 def finish(
     sweep_dir: Path,
     runs: Sequence[Run],
+    names: dict[int, str],
     outcomes: dict[int, dict[str, Any]],
     swept: Sequence[str],
     figures: dict[str, Any],
@@ -133,7 +134,7 @@ def finish(
     they are, and raise :class:`SweepFailed` (after writing everything) when any run failed."""
     from uamdac.sweep.progress import clock
 
-    results = gather(sweep_dir, runs, outcomes, swept)
+    results = gather(sweep_dir, runs, names, outcomes, swept)
     results.attrs["figures"] = {k: v for k, v in figures.items() if v is not None}
     reps = replicate_keys(results.attrs["swept"], replicate)
     results.attrs["replicate"] = reps

@@ -12,8 +12,9 @@ config with the run's own values set (:class:`Configs`), which is exactly what c
 would give for plain ``key=value`` overrides, and a real composition (Hydra's compose API) for
 anything else (a group choice, ``+key``, ``~key``). Each run then ends in
 :func:`uamdac.app.produce` — the command line's and the Python API's function — and writes its
-folder ``<sweep>/<run>`` as a single run would: ``.hydra/config.yaml`` and ``overrides.yaml``,
-its log ``uamdac.log``, its tables, and its record ``run.json``.
+folder (``<sweep>/<run>``, or as ``hydra.sweep.subdir`` names it) as a single run would:
+``.hydra/config.yaml`` and ``overrides.yaml``, its log ``uamdac.log``, its tables, and its
+record ``run.json``.
 
 A run that fails for any reason (bad input, a failed solve, an unwritable folder) is recorded
 as failed and the job goes on with the next. The job stops within a second when the sweep's
@@ -63,14 +64,17 @@ def _write_json(path: Path, body: Any) -> None:
     os.replace(tmp, path)
 
 
-def write_queue(sweep_dir: Path, runs: Sequence[Run], starts: Sequence[int]) -> None:
-    """The runs in the order the jobs take them, each job's first run, the process that waits
-    for them, and no claim left from an earlier launch into this folder."""
+def write_queue(sweep_dir: Path, runs: Sequence[Run], starts: Sequence[int],
+                names: dict[int, str] | None = None) -> None:  # fmt: skip
+    """The runs in the order the jobs take them with their folders (``names``, default the
+    run's number), each job's first run, the process that waits for them, and no claim left
+    from an earlier launch into this folder."""
     folder = sweep_dir / JOBS
     folder.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(folder / CLAIMS, ignore_errors=True)
     (folder / CLAIMS).mkdir()
-    _write_json(folder / QUEUE, {"runs": [[n, list(o)] for n, o in runs]})
+    names = names or {}
+    _write_json(folder / QUEUE, {"runs": [[n, list(o), names.get(n, str(n))] for n, o in runs]})
     for job, start in enumerate(starts):
         _write_json(manifest_path(sweep_dir, job), {"start": start, "parent": os.getpid(),
                                                     "host": socket.gethostname()})  # fmt: skip
@@ -177,14 +181,15 @@ def config_values(cfg: DictConfig) -> dict[str, Any] | None:
 
 
 def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path,
-            shared: SharedDemand, job: int = 0) -> dict[str, Any]:  # fmt: skip
-    """One run of the grid into ``<sweep>/<num>`` by launched job ``job``: ``ok``, ``skipped``
-    (complete already) or ``failed`` (recorded, never raised)."""
+            shared: SharedDemand, job: int = 0,
+            name: str | None = None) -> dict[str, Any]:  # fmt: skip
+    """One run of the grid into ``<sweep>/<name>`` (default ``<sweep>/<num>``) by launched job
+    ``job``: ``ok``, ``skipped`` (complete already) or ``failed`` (recorded, never raised)."""
     from uamdac.app import produce, typed_config
     from uamdac.corridors import setup
     from uamdac.pipeline import format_summary
 
-    outdir = sweep_dir / str(num)
+    outdir = sweep_dir / (name or str(num))
     started = time.perf_counter()
     try:
         text = OmegaConf.to_yaml(cfg, resolve=True)
@@ -251,8 +256,9 @@ def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
     manifest = json.loads(manifest_path(sweep_dir, job).read_text())
     watch_parent(int(manifest["parent"]), str(manifest["host"]))
     quiet_console()
-    runs: list[Run] = [(int(n), list(o)) for n, o in
-                       json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]]  # fmt: skip
+    queued = json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]
+    runs: list[Run] = [(int(n), list(o)) for n, o, _ in queued]
+    names = {int(n): str(name) for n, _, name in queued}
     start = int(manifest["start"])
     groups = list(hydra_cfg.runtime.choices.keys())
     configs = Configs(cfg, runs[start][1], groups, hydra_cfg.job.config_name)
@@ -269,5 +275,5 @@ def run_job(cfg: DictConfig, hydra_cfg: Any) -> list[dict[str, Any]]:
                 progress.mark(sweep_dir, num, "failed", message)
             outcomes.append({"run": num, "status": "failed", "error": message})
             continue
-        outcomes.append(run_one(num, overrides, run_cfg, sweep_dir, shared, job))
+        outcomes.append(run_one(num, overrides, run_cfg, sweep_dir, shared, job, names[num]))
     return outcomes
