@@ -172,3 +172,25 @@ def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, messa
     assert len(lines) == 1 and message in lines[0], proc.stderr
     assert "Traceback" not in proc.stderr
     assert not list(out.glob("*.parquet")) if out.exists() else True
+
+
+def test_an_unknown_option_is_one_line_and_hydras_flags_pass():
+    from uamdac.__main__ import HYDRA_FLAGS, unknown_option
+
+    assert unknown_option(["--foo"]) == "--foo"
+    assert unknown_option(["-m", "corridor.lanes=2,4", "--quiet", "-x"]) == "-x"
+    for fine in (["--cfg", "job"], ["--cfg=job", "--resolve"], ["-cjob"], ["-c", "hydra"],
+                 ["--info"], ["--info", "plugins"], ["--info", "-m"], ["-sc", "install=bash"],
+                 ["-m", "corridor.lanes=-1,2", "~demand.seed", "--verbose"],
+                 ["--config-dir", "-weird-dir-name"]):  # fmt: skip
+        assert unknown_option(fine) is None, fine
+    proc = uamdac("corridor.lanes=2", "--lanes", "4")
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.strip() == ("uamdac: error: unknown option --lanes (uamdac's own: "
+                                   "--quiet, --verbose, --version; uamdac --hydra-help lists "
+                                   "Hydra's)")  # fmt: skip
+    # every flag Hydra lists is known here, and nothing else: an upgrade that adds one fails
+    listed = uamdac("--hydra-help").stdout.split("== Flags ==")[1].split("Overrides :")[0]
+    flags = {f for line in listed.splitlines() if " : " in line and line.startswith("--")
+             for f in line.split(" : ")[0].split(",")}  # fmt: skip
+    assert flags == set(HYDRA_FLAGS)

@@ -20,6 +20,35 @@ register_configs()
 EXIT_INTERRUPTED = 130
 FLAGS = {"--quiet": "hydra.sweeper.quiet=true", "--verbose": "hydra.sweeper.verbose=true"}
 """uamdac's own command-line flags, as the sweeper settings they stand for."""
+HYDRA_FLAGS = {
+    "--help": 0, "-h": 0, "--hydra-help": 0, "--version": 0, "--cfg": 1, "-c": 1,
+    "--resolve": 0, "--package": 1, "-p": 1, "--run": 0, "-r": 0, "--multirun": 0, "-m": 0,
+    "--shell-completion": 0, "-sc": 0, "--config-path": 1, "-cp": 1, "--config-name": 1,
+    "-cn": 1, "--config-dir": 1, "-cd": 1, "--experimental-rerun": 1, "--info": 2, "-i": 2,
+}  # fmt: skip
+"""Hydra's command-line flags (``--hydra-help`` lists them; a test keeps the two in step) and
+the values each takes: 0 none, 1 one, 2 an optional one."""
+
+
+def unknown_option(argv: list[str]) -> str | None:
+    """The first argument that looks like an option (``-x``, ``--xx``) but is neither Hydra's
+    nor uamdac's, which Hydra's parser would answer with its whole usage text."""
+    expect_value = 0
+    for arg in argv:
+        if expect_value and not (expect_value == 2 and arg.startswith("-")):
+            expect_value = 0
+            continue
+        expect_value = 0
+        if not arg.startswith("-") or arg in FLAGS:
+            continue
+        name = arg.split("=", 1)[0] if arg.startswith("--") else arg
+        if name in HYDRA_FLAGS:
+            expect_value = HYDRA_FLAGS[name] if name == arg else 0
+            continue
+        if any(arg.startswith(f) and HYDRA_FLAGS[f] for f in HYDRA_FLAGS if f[1] != "-"):
+            continue  # a short flag with its value attached, e.g. -cjob
+        return arg
+    return None
 
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
@@ -67,6 +96,11 @@ def cli() -> None:
         print(f"uamdac {__version__}")
         return
     typed = sys.argv[1:]
+    if (option := unknown_option(typed)) is not None:
+        print(f"uamdac: error: unknown option {option} (uamdac's own: "
+              f"{', '.join([*FLAGS, '--version'])}; uamdac --hydra-help lists Hydra's)",
+              file=sys.stderr)  # fmt: skip
+        sys.exit(2)
     sys.argv[1:] = prepare(typed)
     if os.environ.get("HYDRA_FULL_ERROR") == "1":
         os.environ["UAMDAC_TRACEBACK"] = "1"  # uamdac.app.TRACEBACK_ENV
