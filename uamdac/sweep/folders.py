@@ -143,7 +143,7 @@ def run_names(pattern: str, runs: Sequence[Run], job: Any) -> dict[int, str]:
     owner: dict[str, int] = {}
     for num, overrides in runs:
         node = OmegaConf.create({"hydra": {"job": {
-            "num": num, "name": job.name,
+            "num": num, "name": OmegaConf.select(job, "name", default=None),
             "override_dirname": override_dirname(overrides, **settings)}},
             "subdir": pattern})  # fmt: skip
         try:
