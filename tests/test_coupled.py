@@ -344,3 +344,25 @@ def test_terminal_operations_never_exceed_capacity_and_are_drawn(typed, tmp_path
     written = plots.write_run_figures(tables, tmp_path)
     assert (tmp_path / "terminal_operations.png") in written
     assert (tmp_path / "terminal_operations.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_batched_dp_returns_each_corridors_own_solve(seed):
+    # solve_many groups corridors by (L, tau) and runs their DPs together; every schedule and
+    # objective must be exactly the one-by-one solve's (ties broken the same way)
+    rng = np.random.default_rng(seed)
+    corridors = tuple(
+        Corridor(name=f"e{k}", a="A", b="B", lanes=int(rng.integers(2, 5)),
+                 capacity=int(rng.integers(1, 5)), tau=int(rng.integers(0, 4)),
+                 y0=(int(rng.integers(0, 2)), int(rng.integers(0, 2))))
+        for k in range(8)
+    )  # fmt: skip
+    slots = int(rng.integers(1, 20))
+    F = [rng.integers(0, 10, size=(2, slots)) for _ in corridors]
+    price = [rng.choice([0.0, 0.3, W.c_u + W.c_w, 2.0], size=(2, slots)) for _ in corridors]
+    for p in (None, price):
+        many = DP.solve_many(corridors, F, W, p)
+        for k, c in enumerate(corridors):
+            one = DP.solve(c, F[k], W, None if p is None else p[k])
+            np.testing.assert_array_equal(many[k][0], one.y)
+            assert many[k][1] == one.result.objective

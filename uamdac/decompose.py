@@ -217,12 +217,13 @@ def decompose(
         iterations += 1
         prices = rows.split(rows.price(multipliers))
         y, relaxed, value = {}, {}, -float(multipliers @ rows.capacity)
-        for c in corridors:
-            solution = dp.solve(c, F[c.name], weights, prices[c.name])
-            y[c.name] = solution.y
-            relaxed[c.name] = priced_served(F[c.name], solution.y, c.capacity, weights,
+        solved = dp.solve_many(corridors, [F[c.name] for c in corridors], weights,
+                               [prices[c.name] for c in corridors])  # fmt: skip
+        for c, (lanes, objective) in zip(corridors, solved, strict=True):
+            y[c.name] = lanes
+            relaxed[c.name] = priced_served(F[c.name], lanes, c.capacity, weights,
                                             prices[c.name])  # fmt: skip
-            value += solution.result.objective
+            value += objective
         if value > bound + 1e-9:
             bound, stale = value, 0
         else:

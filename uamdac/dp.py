@@ -230,6 +230,91 @@ class DpBackend:
         )
         return CorridorSolution(corridor=corridor.name, y=y, result=result)
 
+    def solve_many(
+        self,
+        corridors: tuple[Corridor, ...],
+        F: list[np.ndarray],
+        weights: Weights,
+        price: list[np.ndarray] | None = None,
+    ) -> list[tuple[np.ndarray, float]]:
+        """(y, objective) of :meth:`solve` for each corridor (F and price listed in the same
+        order), the corridors of one (L, tau) solved together (:func:`run_dp_many`): the
+        decomposition's round of priced subproblems, several times faster than one by one."""
+        groups: dict[tuple[int, int], list[int]] = {}
+        for k, c in enumerate(corridors):
+            if not self.accepts(c):
+                self.solve(c, F[k], weights)  # raises the solver.max_transitions error
+            groups.setdefault((c.lanes, c.tau), []).append(k)
+        out: list[tuple[np.ndarray, float]] = [(np.zeros(0), 0.0)] * len(corridors)
+        for (lanes, tau), members in groups.items():
+            solved = run_dp_many(
+                transition_table(lanes, tau),
+                [corridors[k] for k in members],
+                [np.asarray(F[k]) for k in members],
+                weights,
+                None if price is None else [price[k] for k in members],
+            )
+            for k, one in zip(members, solved, strict=True):
+                out[k] = one
+        return out
+
+
+@lru_cache(maxsize=64)
+def padded_sources(lanes: int, tau: int) -> tuple[np.ndarray, np.ndarray]:
+    """(S, most in-edges): each target state's edges in table order as (source, C_s d), short
+    groups padded with source 0 at cost inf, so a backward step of many DPs is one gather."""
+    table = transition_table(lanes, tau)
+    counts = np.diff(table.starts)
+    width = int(counts.max())
+    slot = np.arange(width)[None, :]
+    inside = slot < counts[:, None]
+    edge = np.where(inside, table.starts[:-1, None] + slot, 0)
+    source = np.where(inside, table.source[edge], 0)
+    cost = np.where(inside, table.deactivated[edge].astype(np.float64), np.inf)
+    source.flags.writeable = False
+    cost.flags.writeable = False
+    return source, cost
+
+
+def run_dp_many(
+    table: Transitions,
+    corridors: list[Corridor],
+    F: list[np.ndarray],
+    w: Weights,
+    price: list[np.ndarray] | None = None,
+) -> list[tuple[np.ndarray, float]]:
+    """:func:`run_dp` for many corridors of the same (L, tau) at once (one gather and segmented
+    minimum per slot for all of them); the same floating-point expressions in the same edge
+    order, so each schedule and objective is exactly the one :func:`run_dp` returns."""
+    count, slots = len(corridors), F[0].shape[1]
+    cost = np.stack([
+        slot_costs(F[b], c.capacity, table.decisions, w, None if price is None else price[b])
+        for b, c in enumerate(corridors)
+    ])  # fmt: skip
+    # states first, corridors last: each slot gathers whole rows of the previous values
+    edge_cost = (w.c_s * table.deactivated)[:, None]
+    pair_cost = np.ascontiguousarray(cost[:, :, table.state_pair].transpose(1, 2, 0))
+    values = np.empty((slots, len(table.states), count))
+    for b, c in enumerate(corridors):
+        values[0, :, b] = first_slot(table, c, cost[b], w)
+    for t in range(1, slots):
+        best = np.minimum.reduceat(values[t - 1][table.source] + edge_cost, table.starts[:-1])
+        np.add(best, pair_cost[t], out=values[t])
+    pad_source, pad_deactivated = padded_sources(table.lanes, table.tau)
+    pad_cost = w.c_s * pad_deactivated
+    every = np.arange(count)
+    state = np.argmin(values[-1], axis=0)
+    objective = values[-1, state, every]
+    path = np.empty((count, slots), dtype=np.int64)
+    path[:, -1] = state
+    for t in range(slots - 1, 0, -1):
+        source = pad_source[state]
+        candidates = values[t - 1][source, every[:, None]] + pad_cost[state]
+        state = source[every, np.argmin(candidates, axis=1)]
+        path[:, t - 1] = state
+    lanes = table.states[path, :2].transpose(0, 2, 1).astype(np.int64)
+    return [(np.ascontiguousarray(lanes[b]), float(objective[b])) for b in range(count)]
+
 
 def first_slot(table: Transitions, corridor: Corridor, cost: np.ndarray, w: Weights) -> np.ndarray:
     """V_1 over the states: the first slot's edges leave the known initial state (y0 and the
