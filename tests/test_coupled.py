@@ -366,3 +366,54 @@ def test_the_batched_dp_returns_each_corridors_own_solve(seed):
             one = DP.solve(c, F[k], W, None if p is None else p[k])
             np.testing.assert_array_equal(many[k][0], one.y)
             assert many[k][1] == one.result.objective
+
+
+def within_lane_bound(corridor: Corridor, y: np.ndarray) -> bool:
+    """Eq. (2) for lanes y, checked on their own: y_ij + y_ji + the lanes deactivated in the last
+    tau slots (the known history before the horizon) <= L at every slot."""
+    from uamdac.evaluate import lane_events
+
+    _, deactivated = lane_events(y, corridor.y0)
+    history = corridor.flushing_history()
+    flushing = np.concatenate([history, deactivated.sum(axis=0)])
+    for t in range(y.shape[1]):
+        now = t + history.size
+        window = flushing[now - corridor.tau + 1 : now + 1].sum() if corridor.tau else 0
+        if y[:, t].sum() + window > corridor.lanes or (y < 0).any():
+            return False
+    return True
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_repair_keeps_the_lanes_feasible_and_never_costs_more(seed):
+    from uamdac.decompose import repair
+
+    corridors, F, capacity, w = random_network(seed, slots=10)
+    for component in components(corridors, capacity)[0]:
+        rows = region_rows(component, capacity, 10)
+        start = {c.name: DP.solve(c, F[c.name], w).y for c in component}  # planned alone
+        repaired = repair(rows, start, F, w)
+        assert all(within_lane_bound(c, repaired[c.name]) for c in component)
+        _, optimum = solve_joint(component, F, w, capacity, gap=1e-9, time_limit_seconds=60)
+        after = scored(component, repaired, F, capacity, w)
+        assert optimum.objective - 1e-6 <= after <= scored(component, start, F, capacity, w) + 1e-6
+        # past its deadline the repair changes nothing
+        assert repair(rows, start, F, w, deadline=0.0) is start
+
+
+def test_the_repair_gives_the_terminal_to_full_lanes():
+    # A takes 12 operations in the slot; e1 and e2 (K = 6, L = 2, tau = 0) each want 12. Planned
+    # alone both open 2 lanes: 12 of 24 flights served, 12 aircraft-slots wasted (Z = 12.12).
+    # Dividing the 12 into full lanes wastes nothing: Z = 12, what the repair must reach.
+    corridors = (line("e1", "A", "B", lanes=2, capacity=6), line("e2", "A", "C", lanes=2,
+                                                                   capacity=6))  # fmt: skip
+    F = {"e1": np.array([[12], [0]]), "e2": np.array([[12], [0]])}
+    capacity = {"A": 12}
+    from uamdac.decompose import repair
+
+    rows = region_rows(corridors, capacity, 1)
+    start = {c.name: DP.solve(c, F[c.name], W).y for c in corridors}
+    assert scored(corridors, start, F, capacity) == pytest.approx(12.12, abs=1e-9)
+    repaired = repair(rows, start, F, W)
+    assert scored(corridors, repaired, F, capacity) == pytest.approx(12.0, abs=1e-9)
+    assert sum(int(repaired[c.name].sum()) for c in corridors) == 2

@@ -32,10 +32,11 @@ from __future__ import annotations
 import math
 import time
 
+import highspy
 import numpy as np
 
 from uamdac.corridors import Corridor
-from uamdac.coupling import RegionRows, max_served, region_rows
+from uamdac.coupling import RegionRows, max_served, region_rows, silent_highs
 from uamdac.dp import DpBackend, priced_served
 from uamdac.evaluate import lane_events
 from uamdac.results import SolveResult, Weights, relative_gap
@@ -53,6 +54,17 @@ POLISH_SWEEPS = 5
 DEFLECTION = 0.5
 """Weight of the previous direction in the next (a deflected subgradient damps the zig-zag
 between rows that bind in turn)."""
+
+
+REPAIR_WINDOW = 3
+"""Slots per served-flight MILP of :func:`repair`."""
+
+REPAIR_GAP = 1e-3
+"""Relative gap of each of :func:`repair`'s MILPs."""
+
+REPAIR_NODES = 1
+"""Branch-and-bound nodes of each of :func:`repair`'s MILPs (a work limit, not a time limit,
+so the answer does not depend on the machine's speed)."""
 
 
 def schedule_objective(
@@ -190,6 +202,154 @@ def polish(
     return lanes
 
 
+def window_program(
+    rows: RegionRows,
+    held: np.ndarray,
+    y: np.ndarray,
+    x: np.ndarray,
+    F: np.ndarray,
+    w: Weights,
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The served x and lanes z of the ``held`` flat columns (the others fixed at y, x) that
+    minimise (1), by a small MILP over them: min sum -(C_u + C_w) x + C_w K z + C_s v subject
+    to the terminal rows on the room the fixed columns leave, x <= F, x <= K z, z <= L,
+    v >= z_{t-1} - z_t (eq. 3, v also at the fixed column after a held one) and eq. (2) at
+    every corridor slot a variable enters. Warm-started from (x, y), so never worse than them;
+    None if HiGHS ends without a solution."""
+    corridors, slots = rows.corridors, rows.slots
+    width = 2 * slots
+    n = held.size
+    pos = np.full(rows.size, -1)
+    pos[held] = np.arange(n)
+    k_of = held // width
+    capacity = np.array([c.capacity for c in corridors], float)
+    lanes = np.array([c.lanes for c in corridors], float)
+    start = np.concatenate([np.repeat(c.y0, slots) for c in corridors]).astype(float)
+    fixed = pos[rows.column] < 0
+    room = rows.capacity - np.bincount(rows.row[fixed], weights=x[rows.column[fixed]],
+                                       minlength=rows.capacity.size)  # fmt: skip
+    t_of = np.arange(rows.size) % slots
+    # v variables: at every held column and at the fixed column right after one
+    after = held + 1
+    after = after[(t_of[held] < slots - 1) & (pos[np.minimum(after, rows.size - 1)] < 0)]
+    v_cols = np.union1d(held, after)
+    v_pos = np.full(rows.size, -1)
+    v_pos[v_cols] = 2 * n + np.arange(v_cols.size)
+    count = 2 * n + v_cols.size
+
+    def lane(j: int) -> tuple[int, float]:
+        """(variable or -1, constant) of z at flat column j."""
+        return (n + pos[j], 0.0) if pos[j] >= 0 else (-1, float(y[j]))
+
+    def previous(j: int) -> tuple[int, float]:
+        return lane(j - 1) if t_of[j] > 0 else (-1, start[j])
+
+    entries: list[tuple[list[int], list[float], float, float]] = []
+    local = np.searchsorted(held, rows.column)
+    inside = pos[rows.column] >= 0
+    for r in np.unique(rows.row[inside]):
+        members = local[inside & (rows.row == r)]
+        entries.append((list(members), [1.0] * members.size, -np.inf, max(room[r], 0.0)))
+    for a in range(n):  # x <= K z
+        entries.append(([a, n + a], [1.0, -capacity[k_of[a]]], -np.inf, 0.0))
+    for j in v_cols:  # v_j - z_{j-1} + z_j >= 0
+        index, value, constant = [int(v_pos[j])], [1.0], 0.0
+        for (var, const), sign in ((previous(j), -1.0), (lane(j), 1.0)):
+            if var >= 0:
+                index.append(var)
+                value.append(sign)
+            else:
+                constant -= sign * const
+        entries.append((index, value, constant, np.inf))
+    touched = set()
+    for j in v_cols:
+        e, t = divmod(int(j), width)[0], int(t_of[j])
+        tau = corridors[e].tau
+        touched.update((e, u) for u in range(t, min(t + max(tau, 1), slots)))
+    for e, t in sorted(touched):  # eq. (2)
+        c = corridors[e]
+        history = c.flushing_history()
+        index, value, constant = [], [], 0.0
+        for d in (0, 1):
+            base = e * width + d * slots
+            var, const = lane(base + t)
+            if var >= 0:
+                index.append(var)
+                value.append(1.0)
+            constant += const
+            for k in range(t - c.tau + 1, t + 1):
+                if k < 0:
+                    constant += history[k + c.tau - 1] / 2  # both directions summed, once
+                elif v_pos[base + k] >= 0:
+                    index.append(int(v_pos[base + k]))
+                    value.append(1.0)
+                else:  # a deactivation outside the program: today's
+                    constant += max(0.0, previous(base + k)[1] - lane(base + k)[1])
+        entries.append((index, value, -np.inf, c.lanes - constant))
+    h = silent_highs()
+    h.setOptionValue("threads", 1)
+    h.setOptionValue("mip_rel_gap", REPAIR_GAP)
+    h.setOptionValue("mip_max_nodes", REPAIR_NODES)
+    cost = np.concatenate([np.full(n, -(w.c_u + w.c_w)), w.c_w * capacity[k_of],
+                           np.full(v_cols.size, w.c_s)])  # fmt: skip
+    upper = np.concatenate([F[held], lanes[k_of], np.full(v_cols.size, highspy.kHighsInf)])
+    h.addVars(count, np.zeros(count), upper)
+    h.changeColsCost(count, np.arange(count, dtype=np.int32), cost)
+    h.changeColsIntegrality(2 * n, np.arange(2 * n, dtype=np.int32),
+                            np.full(2 * n, highspy.HighsVarType.kInteger))  # fmt: skip
+    starts = np.cumsum([0] + [len(e[0]) for e in entries]).astype(np.int32)
+    inf = highspy.kHighsInf
+    h.addRows(len(entries), np.array([max(e[2], -inf) for e in entries]),
+              np.array([min(e[3], inf) for e in entries]), int(starts[-1]), starts[:-1],
+              np.concatenate([e[0] for e in entries]).astype(np.int32),
+              np.concatenate([e[1] for e in entries]))  # fmt: skip
+    guess = highspy.HighsSolution()  # today's x, lanes and their deactivations
+    before = np.where(t_of[v_cols] > 0, y[np.maximum(v_cols - 1, 0)], start[v_cols])
+    guess.col_value = list(np.concatenate([x[held], y[held], np.maximum(before - y[v_cols], 0)]))
+    h.setSolution(guess)
+    h.run()
+    if h.getInfo().primal_solution_status != 2:
+        return None
+    value = np.rint(np.asarray(h.getSolution().col_value))
+    return value[:n], value[n : 2 * n]
+
+
+def repair(
+    rows: RegionRows,
+    y: dict[str, np.ndarray],
+    F: dict[str, np.ndarray],
+    w: Weights,
+    deadline: float = math.inf,
+) -> dict[str, np.ndarray]:
+    """Lanes from y with the room of the peaks divided again: the columns in rows that
+    min(F, K y) overloads, ``REPAIR_WINDOW`` slots at a time (the most overloaded window
+    first, none started after ``deadline``, a ``time.perf_counter`` value), each by
+    :func:`window_program` with the others held. Each window keeps (2) and the terminal rows,
+    so the lanes stay feasible; each is never worse than before it."""
+    if time.perf_counter() > deadline:
+        return y
+    lanes = rows.flat(y).astype(float)
+    demand = rows.flat(F).astype(float)
+    served = rows.flat(served_by(rows, y, F)).astype(float)
+    capacity = np.repeat([c.capacity for c in rows.corridors], 2 * rows.slots)
+    upper = np.minimum(demand, capacity * lanes)
+    over = rows.load(upper) > rows.capacity + 1e-9
+    free = np.zeros(rows.size, bool)
+    free[rows.column[over[rows.row]]] = True
+    t_of = np.arange(rows.size) % rows.slots
+    excess = np.maximum(rows.load(upper) - rows.capacity, 0.0).reshape(-1, rows.slots).sum(0)
+    firsts = np.arange(0, rows.slots, REPAIR_WINDOW)
+    weight = np.add.reduceat(excess, firsts)
+    for first in firsts[np.argsort(-weight, kind="stable")]:
+        held = np.flatnonzero(free & (t_of >= first) & (t_of < first + REPAIR_WINDOW))
+        if held.size == 0 or time.perf_counter() > deadline:
+            continue
+        solved = window_program(rows, held, lanes, served, demand, w)
+        if solved is not None:
+            served[held], lanes[held] = solved
+    return {name: part.astype(np.int64) for name, part in rows.split(lanes).items()}
+
+
 def decompose(
     corridors: tuple[Corridor, ...],
     F: dict[str, np.ndarray],
@@ -240,7 +400,8 @@ def decompose(
             score = schedule_objective(corridors, candidate, served, F, weights)
             if score < best - 1e-9:
                 best, best_y = score, candidate
-        if relative_gap(best, bound) <= gap or time.perf_counter() - started > time_limit_seconds:
+        elapsed = time.perf_counter() - started
+        if relative_gap(best, bound) <= gap or elapsed > time_limit_seconds:
             break
         subgradient = rows.load(rows.flat(relaxed)) - rows.capacity
         subgradient[(multipliers <= 0) & (subgradient < 0)] = 0.0  # the projection on lambda >= 0
@@ -256,6 +417,12 @@ def decompose(
     # lanes (the served-flight rule admits at least as much); score the answer exactly
     best_y = polish(rows, pair, best_y, F, weights, dp)
     best = schedule_objective(corridors, best_y, served_by(rows, best_y, F), F, weights)
+    deadline = started + time_limit_seconds
+    if relative_gap(best, bound) > gap and time.perf_counter() < deadline:
+        repaired = repair(rows, best_y, F, weights, deadline)
+        score = schedule_objective(corridors, repaired, served_by(rows, repaired, F), F, weights)
+        if score < best - 1e-9:
+            best, best_y = score, repaired
     solved = time.perf_counter()
     bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
     result_gap = relative_gap(best, bound)
