@@ -417,3 +417,15 @@ def test_the_repair_gives_the_terminal_to_full_lanes():
     repaired = repair(rows, start, F, W)
     assert scored(corridors, repaired, F, capacity) == pytest.approx(12.0, abs=1e-9)
     assert sum(int(repaired[c.name].sum()) for c in corridors) == 2
+
+
+def test_the_decomposition_gives_the_same_answer_twice():
+    # no wall-clock dependence below the time limit: the iterations, the re-plans and the
+    # repair's MILPs (a node limit, one thread) give the same schedule and record each time
+    corridors, F, capacity, w = random_network(4, slots=12, corridors=3)
+    component = components(corridors, capacity)[0][0]
+    first, one = decompose(component, F, w, capacity, DP, 1e-9, 40, 60)
+    second, two = decompose(component, F, w, capacity, DP, 1e-9, 40, 60)
+    assert (one.objective, one.bound, one.iterations) == (two.objective, two.bound, two.iterations)
+    for c in component:
+        np.testing.assert_array_equal(first[c.name], second[c.name])

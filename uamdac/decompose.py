@@ -15,9 +15,12 @@ flights that still fit the terminal room the earlier ones left). The relaxed sub
 all or nothing at a price (a tie at the optimal price picks one side for every corridor
 alike), so its lanes alone can miss an optimum that gives a terminal's slots to some corridors
 only; the re-plan finds those. The best schedule, polished by coordinate descent over the
-corridors (:func:`polish`), is the answer, scored exactly at the end. The first iterate
-(lambda = 0) is each corridor's own optimum, so the answer is never worse than planning
-without the terminals.
+corridors (:func:`polish`), is scored exactly; when the gap is still open and time is left,
+:func:`repair` divides the room of the peaks again (a small MILP per window of slots over
+the served flights and lanes there, the rest held) and the better of the two is the answer.
+The first iterate (lambda = 0) is each corridor's own optimum, so the answer is never worse
+than planning without the terminals. The priced subproblems of one iterate are solved
+together (:meth:`uamdac.dp.DpBackend.solve_many`).
 
 Multipliers move by projected subgradient steps with Polyak's step length
 theta (Z_best - L(lambda)) / |d|^2 along d = g + ``DEFLECTION`` d_previous, g the subgradient
