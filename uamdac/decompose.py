@@ -17,7 +17,8 @@ alike), so its lanes alone can miss an optimum that gives a terminal's slots to 
 only; the re-plan finds those. The best schedule, polished by coordinate descent over the
 corridors (:func:`polish`), is scored exactly; when the gap is still open and time is left,
 :func:`repair` divides the room of the peaks again (a small MILP per window of slots over
-the served flights and lanes there, the rest held) and the better of the two is the answer.
+the served flights and lanes there, the rest held), pass after pass while a pass gains, and
+the best is the answer.
 The first iterate (lambda = 0) is each corridor's own optimum, so the answer is never worse
 than planning without the terminals. The priced subproblems of one iterate are solved
 together (:meth:`uamdac.dp.DpBackend.solve_many`).
@@ -61,6 +62,9 @@ between rows that bind in turn)."""
 
 REPAIR_WINDOW = 3
 """Slots per served-flight MILP of :func:`repair`."""
+
+REPAIR_PASSES = 6
+"""Passes of :func:`repair` at most, each with the window boundaries a slot later."""
 
 REPAIR_GAP = 1e-3
 """Relative gap of each of :func:`repair`'s MILPs."""
@@ -323,10 +327,12 @@ def repair(
     F: dict[str, np.ndarray],
     w: Weights,
     deadline: float = math.inf,
+    offset: int = 0,
 ) -> dict[str, np.ndarray]:
     """Lanes from y with the room of the peaks divided again: the columns in rows that
-    min(F, K y) overloads, ``REPAIR_WINDOW`` slots at a time (the most overloaded window
-    first, none started after ``deadline``, a ``time.perf_counter`` value), each by
+    min(F, K y) overloads, ``REPAIR_WINDOW`` slots at a time from slot ``offset`` on (the
+    slots before it one window; the most overloaded window first, none started after
+    ``deadline``, a ``time.perf_counter`` value), each by
     :func:`window_program` with the others held. Each window keeps (2) and the terminal rows,
     so the lanes stay feasible; each is never worse than before it."""
     if time.perf_counter() > deadline:
@@ -341,10 +347,11 @@ def repair(
     free[rows.column[over[rows.row]]] = True
     t_of = np.arange(rows.size) % rows.slots
     excess = np.maximum(rows.load(upper) - rows.capacity, 0.0).reshape(-1, rows.slots).sum(0)
-    firsts = np.arange(0, rows.slots, REPAIR_WINDOW)
+    firsts = np.unique(np.concatenate([[0], np.arange(offset, rows.slots, REPAIR_WINDOW)]))
     weight = np.add.reduceat(excess, firsts)
-    for first in firsts[np.argsort(-weight, kind="stable")]:
-        held = np.flatnonzero(free & (t_of >= first) & (t_of < first + REPAIR_WINDOW))
+    ends = np.append(firsts[1:], rows.slots)
+    for k in np.argsort(-weight, kind="stable"):
+        held = np.flatnonzero(free & (t_of >= firsts[k]) & (t_of < ends[k]))
         if held.size == 0 or time.perf_counter() > deadline:
             continue
         solved = window_program(rows, held, lanes, served, demand, w)
@@ -421,11 +428,18 @@ def decompose(
     best_y = polish(rows, pair, best_y, F, weights, dp)
     best = schedule_objective(corridors, best_y, served_by(rows, best_y, F), F, weights)
     deadline = started + time_limit_seconds
-    if relative_gap(best, bound) > gap and time.perf_counter() < deadline:
-        repaired = repair(rows, best_y, F, weights, deadline)
+    passes = 0
+    while relative_gap(best, bound) > gap and time.perf_counter() < deadline:
+        # each pass moves the windows' boundaries by a slot; stop at one that gains nothing
+        offset = passes % REPAIR_WINDOW
+        repaired = repair(rows, best_y, F, weights, deadline, offset)
         score = schedule_objective(corridors, repaired, served_by(rows, repaired, F), F, weights)
-        if score < best - 1e-9:
-            best, best_y = score, repaired
+        passes += 1
+        if score >= best - 1e-9 or passes >= REPAIR_PASSES:
+            if score < best - 1e-9:
+                best, best_y = score, repaired
+            break
+        best, best_y = score, repaired
     solved = time.perf_counter()
     bound = min(bound, best)  # equal up to rounding when the relaxed optimum was feasible
     result_gap = relative_gap(best, bound)
