@@ -174,7 +174,7 @@ class CoupledSolver:
                 # whichever reaches solver.gap first: the decomposition is tried for a short
                 # budget (make bench, bench_coupled: on bay_area it certifies 0.5 % in ~0.3 s
                 # against ~2 s for the joint solve; on generated networks of 10-100 corridors
-                # its bound stalls 1-6 % below and the joint solve gets there first)
+                # its gap is still 0.5-1.1 % after 10 s and the joint solve gets there first)
                 budget = min(AUTO_DECOMPOSE_SECONDS, self.time_limit_seconds)
                 y, result = decompose(component, F, weights, capacity, self.dp, self.gap,
                                       self.max_iterations, budget, name)  # fmt: skip
