@@ -429,3 +429,24 @@ def test_the_decomposition_gives_the_same_answer_twice():
     assert (one.objective, one.bound, one.iterations) == (two.objective, two.bound, two.iterations)
     for c in component:
         np.testing.assert_array_equal(first[c.name], second[c.name])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_repair_respects_the_initial_lanes_and_the_flushing_history(seed):
+    from uamdac.decompose import repair
+
+    corridors, F, capacity, w = random_network(seed, slots=6)
+    rng = np.random.default_rng(seed)
+    started = []
+    for c in corridors:  # lanes open at the start and some still flushing from before it
+        tau = max(c.tau, 2)
+        history = tuple(int(v) for v in rng.integers(0, 2, size=tau - 1))
+        first = int(rng.integers(0, c.lanes - sum(history) + 1))
+        started.append(dataclasses.replace(c, tau=tau, y0=(first, 0), history=history))
+    for component in components(tuple(started), capacity)[0]:
+        rows = region_rows(component, capacity, 6)
+        start = {c.name: DP.solve(c, F[c.name], w).y for c in component}
+        repaired = repair(rows, start, F, w)
+        assert all(within_lane_bound(c, repaired[c.name]) for c in component)
+        before = scored(component, start, F, capacity, w)
+        assert scored(component, repaired, F, capacity, w) <= before + 1e-6

@@ -275,8 +275,10 @@ def window_program(
         touched.update((e, u) for u in range(t, min(t + max(tau, 1), slots)))
     for e, t in sorted(touched):  # eq. (2)
         c = corridors[e]
-        history = c.flushing_history()
-        index, value, constant = [], [], 0.0
+        history = c.flushing_history()  # slots -(tau-1) .. -1, both directions summed
+        window = range(max(t - c.tau + 1, 0), t + 1)
+        index, value = [], []
+        constant = float(history[t : c.tau - 1].sum()) if c.tau > 1 else 0.0
         for d in (0, 1):
             base = e * width + d * slots
             var, const = lane(base + t)
@@ -284,10 +286,8 @@ def window_program(
                 index.append(var)
                 value.append(1.0)
             constant += const
-            for k in range(t - c.tau + 1, t + 1):
-                if k < 0:
-                    constant += history[k + c.tau - 1] / 2  # both directions summed, once
-                elif v_pos[base + k] >= 0:
+            for k in window:
+                if v_pos[base + k] >= 0:
                     index.append(int(v_pos[base + k]))
                     value.append(1.0)
                 else:  # a deactivation outside the program: today's
