@@ -344,3 +344,109 @@ def test_terminal_operations_never_exceed_capacity_and_are_drawn(typed, tmp_path
     written = plots.write_run_figures(tables, tmp_path)
     assert (tmp_path / "terminal_operations.png") in written
     assert (tmp_path / "terminal_operations.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("seed", range(10))
+def test_the_batched_dp_returns_each_corridors_own_solve(seed):
+    # solve_many groups corridors by (L, tau) and runs their DPs together; every schedule and
+    # objective must be exactly the one-by-one solve's (ties broken the same way)
+    rng = np.random.default_rng(seed)
+    corridors = tuple(
+        Corridor(name=f"e{k}", a="A", b="B", lanes=int(rng.integers(2, 5)),
+                 capacity=int(rng.integers(1, 5)), tau=int(rng.integers(0, 4)),
+                 y0=(int(rng.integers(0, 2)), int(rng.integers(0, 2))))
+        for k in range(8)
+    )  # fmt: skip
+    slots = int(rng.integers(1, 20))
+    F = [rng.integers(0, 10, size=(2, slots)) for _ in corridors]
+    price = [rng.choice([0.0, 0.3, W.c_u + W.c_w, 2.0], size=(2, slots)) for _ in corridors]
+    for p in (None, price):
+        many = DP.solve_many(corridors, F, W, p)
+        for k, c in enumerate(corridors):
+            one = DP.solve(c, F[k], W, None if p is None else p[k])
+            np.testing.assert_array_equal(many[k][0], one.y)
+            assert many[k][1] == one.result.objective
+
+
+def within_lane_bound(corridor: Corridor, y: np.ndarray) -> bool:
+    """Eq. (2) for lanes y, checked on their own: y_ij + y_ji + the lanes deactivated in the last
+    tau slots (the known history before the horizon) <= L at every slot."""
+    from uamdac.evaluate import lane_events
+
+    _, deactivated = lane_events(y, corridor.y0)
+    history = corridor.flushing_history()
+    flushing = np.concatenate([history, deactivated.sum(axis=0)])
+    for t in range(y.shape[1]):
+        now = t + history.size
+        window = flushing[now - corridor.tau + 1 : now + 1].sum() if corridor.tau else 0
+        if y[:, t].sum() + window > corridor.lanes or (y < 0).any():
+            return False
+    return True
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_the_repair_keeps_the_lanes_feasible_and_never_costs_more(seed):
+    from uamdac.decompose import repair
+
+    corridors, F, capacity, w = random_network(seed, slots=10)
+    for component in components(corridors, capacity)[0]:
+        rows = region_rows(component, capacity, 10)
+        start = {c.name: DP.solve(c, F[c.name], w).y for c in component}  # planned alone
+        repaired = repair(rows, start, F, w)
+        assert all(within_lane_bound(c, repaired[c.name]) for c in component)
+        _, optimum = solve_joint(component, F, w, capacity, gap=1e-9, time_limit_seconds=60)
+        after = scored(component, repaired, F, capacity, w)
+        assert optimum.objective - 1e-6 <= after <= scored(component, start, F, capacity, w) + 1e-6
+        # past its deadline the repair changes nothing
+        assert repair(rows, start, F, w, deadline=0.0) is start
+
+
+def test_the_repair_gives_the_terminal_to_full_lanes():
+    # A takes 12 operations in the slot; e1 and e2 (K = 6, L = 2, tau = 0) each want 12. Planned
+    # alone both open 2 lanes: 12 of 24 flights served, 12 aircraft-slots wasted (Z = 12.12).
+    # Dividing the 12 into full lanes wastes nothing: Z = 12, what the repair must reach.
+    corridors = (line("e1", "A", "B", lanes=2, capacity=6), line("e2", "A", "C", lanes=2,
+                                                                   capacity=6))  # fmt: skip
+    F = {"e1": np.array([[12], [0]]), "e2": np.array([[12], [0]])}
+    capacity = {"A": 12}
+    from uamdac.decompose import repair
+
+    rows = region_rows(corridors, capacity, 1)
+    start = {c.name: DP.solve(c, F[c.name], W).y for c in corridors}
+    assert scored(corridors, start, F, capacity) == pytest.approx(12.12, abs=1e-9)
+    repaired = repair(rows, start, F, W)
+    assert scored(corridors, repaired, F, capacity) == pytest.approx(12.0, abs=1e-9)
+    assert sum(int(repaired[c.name].sum()) for c in corridors) == 2
+
+
+def test_the_decomposition_gives_the_same_answer_twice():
+    # no wall-clock dependence below the time limit: the iterations, the re-plans and the
+    # repair's MILPs (a node limit, one thread) give the same schedule and record each time
+    corridors, F, capacity, w = random_network(4, slots=12, corridors=3)
+    component = components(corridors, capacity)[0][0]
+    first, one = decompose(component, F, w, capacity, DP, 1e-9, 40, 60)
+    second, two = decompose(component, F, w, capacity, DP, 1e-9, 40, 60)
+    assert (one.objective, one.bound, one.iterations) == (two.objective, two.bound, two.iterations)
+    for c in component:
+        np.testing.assert_array_equal(first[c.name], second[c.name])
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_the_repair_respects_the_initial_lanes_and_the_flushing_history(seed):
+    from uamdac.decompose import repair
+
+    corridors, F, capacity, w = random_network(seed, slots=6)
+    rng = np.random.default_rng(seed)
+    started = []
+    for c in corridors:  # lanes open at the start and some still flushing from before it
+        tau = max(c.tau, 2)
+        history = tuple(int(v) for v in rng.integers(0, 2, size=tau - 1))
+        first = int(rng.integers(0, c.lanes - sum(history) + 1))
+        started.append(dataclasses.replace(c, tau=tau, y0=(first, 0), history=history))
+    for component in components(tuple(started), capacity)[0]:
+        rows = region_rows(component, capacity, 6)
+        start = {c.name: DP.solve(c, F[c.name], w).y for c in component}
+        repaired = repair(rows, start, F, w)
+        assert all(within_lane_bound(c, repaired[c.name]) for c in component)
+        before = scored(component, start, F, capacity, w)
+        assert scored(component, repaired, F, capacity, w) <= before + 1e-6
