@@ -55,12 +55,12 @@ def run(repeats: int) -> list[Row]:
             repeats,
         )
     runs = {name: composed(f"network={name}") for name in ("cc_sv", "bay_area")}
-    whole = {
-        name: median_seconds(lambda c=config: pipeline.run(c), max(1, repeats // 2))
+    whole = {  # at least 3 samples: a single one of a ~1 s run drifts with the machine's load
+        name: median_seconds(lambda c=config: pipeline.run(c), max(3, repeats // 2))
         for name, config in runs.items()
     }
     lean = median_seconds(
-        lambda: pipeline.run(runs["bay_area"], trip_tables=False), max(1, repeats // 2)
+        lambda: pipeline.run(runs["bay_area"], trip_tables=False), max(3, repeats // 2)
     )
     section = "networks"
     return [

@@ -175,15 +175,20 @@ def test_bad_input_is_one_line_nonzero_and_writes_no_table(tmp_path, args, messa
 
 
 def test_an_unknown_option_is_one_line_and_hydras_flags_pass():
-    from uamdac.__main__ import HYDRA_FLAGS, unknown_option
+    from uamdac.__main__ import HYDRA_FLAGS, option_error
 
-    assert unknown_option(["--foo"]) == "--foo"
-    assert unknown_option(["-m", "corridor.lanes=2,4", "--quiet", "-x"]) == "-x"
+    assert option_error(["--foo"]).startswith("unknown option --foo (")
+    assert option_error(["-m", "corridor.lanes=2,4", "--quiet", "-x"]).startswith(
+        "unknown option -x (")  # fmt: skip
+    assert option_error(["--info", "corridor.lanes=2"]) == (
+        "--info corridor.lanes=2: --info takes one of all, config, defaults, defaults-tree, "
+        "plugins, searchpath (put overrides before it)")  # fmt: skip
+    assert option_error(["-c", "jobs"]) == "-c jobs: -c takes one of job, hydra, all"
     for fine in (["--cfg", "job"], ["--cfg=job", "--resolve"], ["-cjob"], ["-c", "hydra"],
                  ["--info"], ["--info", "plugins"], ["--info", "-m"], ["-sc", "install=bash"],
                  ["-m", "corridor.lanes=-1,2", "~demand.seed", "--verbose"],
                  ["--config-dir", "-weird-dir-name"]):  # fmt: skip
-        assert unknown_option(fine) is None, fine
+        assert option_error(fine) is None, fine
     proc = uamdac("corridor.lanes=2", "--lanes", "4")
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr.strip() == ("uamdac: error: unknown option --lanes (uamdac's own: "

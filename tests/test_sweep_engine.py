@@ -76,8 +76,9 @@ def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(
         config = OmegaConf.load(tmp_path / f"run{num}" / ".hydra" / "config.yaml")
         assert config.policy.c_s == float(overrides[1].split("=")[1])
     assert job.run_job(cfg, hydra_cfg) == []  # every run claimed: the job ends at once
-    job.write_queue(tmp_path, runs, [0, 2])  # a new launch into the folder clears the claims
+    job.write_queue(tmp_path, runs, [0])  # a new launch clears the claims and the old jobs
     assert job.claim(tmp_path, 2)
+    assert sorted(p.name for p in (tmp_path / ".jobs").glob("*.json")) == ["0.json", "runs.json"]
 
 
 def test_run_folders_are_named_by_the_sweep_subdir_or_refused_in_one_line():

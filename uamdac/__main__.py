@@ -30,24 +30,39 @@ HYDRA_FLAGS = {
 the values each takes: 0 none, 1 one, 2 an optional one."""
 
 
-def unknown_option(argv: list[str]) -> str | None:
-    """The first argument that looks like an option (``-x``, ``--xx``) but is neither Hydra's
-    nor uamdac's, which Hydra's parser would answer with its whole usage text."""
-    expect_value = 0
+CHOICES = {
+    "--cfg": ("job", "hydra", "all"),
+    "--info": ("all", "config", "defaults", "defaults-tree", "plugins", "searchpath"),
+}
+"""The values Hydra's flags with a fixed set accept (``-c`` and ``-i`` alike)."""
+CHOICES |= {"-c": CHOICES["--cfg"], "-i": CHOICES["--info"]}
+
+
+def option_error(argv: list[str]) -> str | None:
+    """What is wrong with the first argument that looks like an option (``-x``, ``--xx``) but is
+    neither Hydra's nor uamdac's, or that gives one of Hydra's flags a value it does not take
+    (``--info lanes=2``), which Hydra's parser would answer with its whole usage text."""
+    expect, flag = 0, ""
     for arg in argv:
-        if expect_value and not (expect_value == 2 and arg.startswith("-")):
-            expect_value = 0
+        if expect and not (expect == 2 and arg.startswith("-")):
+            if flag in CHOICES and arg not in CHOICES[flag]:
+                return (f"{flag} {arg}: {flag} takes one of {', '.join(CHOICES[flag])}"
+                        + (" (put overrides before it)" if expect == 2 else ""))  # fmt: skip
+            expect = 0
             continue
-        expect_value = 0
+        expect = 0
         if not arg.startswith("-") or arg in FLAGS:
             continue
         name = arg.split("=", 1)[0] if arg.startswith("--") else arg
         if name in HYDRA_FLAGS:
-            expect_value = HYDRA_FLAGS[name] if name == arg else 0
+            expect, flag = (HYDRA_FLAGS[name], name) if name == arg else (0, "")
             continue
         if any(arg.startswith(f) and HYDRA_FLAGS[f] for f in HYDRA_FLAGS if f[1] != "-"):
             continue  # a short flag with its value attached, e.g. -cjob
-        return arg
+        return (
+            f"unknown option {arg} (uamdac's own: {', '.join([*FLAGS, '--version'])}; "
+            "uamdac --hydra-help lists Hydra's)"
+        )
     return None
 
 
@@ -96,10 +111,8 @@ def cli() -> None:
         print(f"uamdac {__version__}")
         return
     typed = sys.argv[1:]
-    if (option := unknown_option(typed)) is not None:
-        print(f"uamdac: error: unknown option {option} (uamdac's own: "
-              f"{', '.join([*FLAGS, '--version'])}; uamdac --hydra-help lists Hydra's)",
-              file=sys.stderr)  # fmt: skip
+    if (wrong := option_error(typed)) is not None:
+        print(f"uamdac: error: {wrong}", file=sys.stderr)
         sys.exit(2)
     sys.argv[1:] = prepare(typed)
     if os.environ.get("HYDRA_FULL_ERROR") == "1":

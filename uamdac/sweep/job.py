@@ -73,6 +73,8 @@ def write_queue(sweep_dir: Path, runs: Sequence[Run], starts: Sequence[int],
     folder.mkdir(parents=True, exist_ok=True)
     shutil.rmtree(folder / CLAIMS, ignore_errors=True)
     (folder / CLAIMS).mkdir()
+    for stale in folder.glob("[0-9]*.json"):  # an earlier launch's jobs
+        stale.unlink()
     names = names or {}
     _write_json(folder / QUEUE, {"runs": [[n, list(o), names.get(n, str(n))] for n, o in runs]})
     for job, start in enumerate(starts):
