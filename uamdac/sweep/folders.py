@@ -128,7 +128,8 @@ def override_dirname(overrides: Sequence[str], kv_sep: str = "=", item_sep: str 
                      exclude_keys: Sequence[str] = ()) -> str:  # fmt: skip
     """Hydra's ``hydra.job.override_dirname`` of a run: its overrides but ``exclude_keys``,
     sorted, joined by ``item_sep``, each ``=`` written ``kv_sep``."""
-    kept = sorted(o for o in overrides if key_of(o) not in set(exclude_keys))
+    excluded = set(exclude_keys)
+    kept = sorted(o for o in overrides if key_of(o) not in excluded)
     return item_sep.join(kept).replace("=", kv_sep)
 
 
