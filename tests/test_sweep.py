@@ -345,6 +345,11 @@ def test_a_sweep_subdir_names_the_run_folders_and_resumes_them(tmp_path):
     assert bad.returncode == 2 and not (tmp_path / "bad").exists()
     assert bad.stderr.strip() == ("uamdac: error: hydra.sweep.subdir=one: runs 0 and 1 would "
                                   "share the folder 'one'")  # fmt: skip
+    share = uamdac("-m", "corridor.lanes=2,4", "hydra.sweeper.runs_per_job=0",
+                   f"hydra.sweep.dir={tmp_path / 'share'}")  # fmt: skip
+    assert share.returncode == 2 and not (tmp_path / "share").exists()
+    assert share.stderr.strip() == (
+        "uamdac: error: hydra.sweeper.runs_per_job: must be >= 1 or null, got 0")  # fmt: skip
 
 
 @pytest.mark.slow
