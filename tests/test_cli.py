@@ -220,3 +220,24 @@ def test_the_bare_command_runs_the_default_day(tmp_path):
     assert "evaluate.mode=as_scheduled" in proc.stdout
     (run,) = (tmp_path / "outputs" / "runs").glob("*/*")
     assert (run / "metrics.parquet").is_file()
+
+
+@pytest.mark.parametrize(
+    ("code", "rc", "err"), [("None", 0, ""), ("3", 3, ""), ("'a reason'", 1, "a reason\n")]
+)
+def test_leave_keeps_the_exit_code_and_runs_the_exit_hooks(code, rc, err):
+    """``leave`` skips only the interpreter's teardown: the exit code is SystemExit's, the
+    ``atexit`` hooks and a thread that is not a daemon still run, buffered output is flushed."""
+    program = (
+        "import atexit, sys, threading, time\n"
+        "from uamdac.__main__ import leave\n"
+        "atexit.register(lambda: print('hook ran'))\n"
+        "threading.Thread(target=lambda: (time.sleep(0.2), print('thread ended'))).start()\n"
+        "sys.stdout.write('buffered')\n"
+        f"leave({code})\n"
+    )
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
+                          cwd=ROOT, timeout=60)  # fmt: skip
+    assert done.returncode == rc
+    assert done.stdout == "bufferedthread ended\nhook ran\n"
+    assert done.stderr == err

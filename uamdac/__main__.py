@@ -1,9 +1,13 @@
 """``python -m uamdac``: the thin Hydra entry point; the work is in :func:`uamdac.app.execute`
 (a single run) and :func:`uamdac.sweep.job.run_job` (a job of a sweep)."""
 
+import atexit
+import contextlib
 import os
 import sys
+import threading
 from pathlib import Path
+from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -189,5 +193,36 @@ def answer(typed: list[str], seen: list[int]) -> None:
         sys.exit(2)
 
 
+def leave(code: object = 0) -> NoReturn:
+    """End the process as the interpreter would, without its teardown: join the threads that
+    are not daemons and run their exit hooks (loky's shutdown of its idle workers), run the
+    ``atexit`` hooks (logging's flush), flush the streams, then ``os._exit``. The teardown it
+    skips frees every module one by one (pandas, matplotlib, Hydra: about 0.35 s), memory the
+    operating system takes back anyway. ``code`` is what ``SystemExit`` carries: ``None`` is 0,
+    any other non-integer is printed and is 1."""
+    if code is None:
+        code = 0
+    elif not isinstance(code, int):
+        print(code, file=sys.stderr)
+        code = 1
+    threading._shutdown()  # type: ignore[attr-defined]  # the interpreter's own first step
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(OSError, ValueError):  # a closed or broken pipe
+            stream.flush()
+    os._exit(code)
+
+
+def entry() -> NoReturn:
+    """The ``uamdac`` command and ``python -m uamdac``: :func:`cli`, then :func:`leave` with its
+    exit code. An error :func:`cli` does not turn into an exit code (its traceback, under
+    ``HYDRA_FULL_ERROR=1``) ends the process the usual way."""
+    try:
+        cli()
+    except SystemExit as exc:
+        leave(exc.code)
+    leave(0)
+
+
 if __name__ == "__main__":
-    cli()
+    entry()
