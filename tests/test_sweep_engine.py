@@ -20,7 +20,7 @@ from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf, open_dict, read_write
 
-from uamdac.compose import Varied
+from uamdac.compose import Varied, config_yaml
 from uamdac.sweep import folders, job, progress, records
 from uamdac.sweep.gather import replicate_keys, summary
 from uamdac.sweep.grid import GridError
@@ -51,6 +51,21 @@ def test_a_run_config_varied_in_place_is_the_composed_one():
         assert OmegaConf.to_yaml(configs(base), resolve=True) == OmegaConf.to_yaml(
             composed(base), resolve=True
         )
+
+
+def test_a_run_config_text_is_omegaconfs_own():
+    """A run's ``.hydra/config.yaml`` (and its identity) is written by libyaml with OmegaConf's
+    rule for strings: the text is ``OmegaConf.to_yaml``'s, byte for byte."""
+    awkward = "n Off YES 1 1.5 1e3 -2 nan inf null ~ 0x1f 1_000 3. #c it's ünï 'q'".split()
+    awkward += ["", " x", "a: b", "yes please", "a\nb"]
+    tricky = {"list": awkward, "map": {w or "empty": w for w in awkward}, "none": None,
+              "float": 1.0, "mixed": [1, True, None, 2.5]}  # fmt: skip
+    tricky = OmegaConf.create(tricky)
+    with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
+        configs = [compose(config_name="config", overrides=o) for o in
+                   ([], ["corridor.lanes=4", "demand.pc=0.25"], ["network=bay_area"])]  # fmt: skip
+    for cfg in [tricky, *configs]:
+        assert config_yaml(cfg) == OmegaConf.to_yaml(cfg, resolve=True)
 
 
 def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(tmp_path):

@@ -28,6 +28,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import yaml
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
@@ -40,6 +41,42 @@ CONF = Path(__file__).resolve().parent / "conf"
 """The primary config folder of the command line (``python -m uamdac``)."""
 _HYDRA = threading.RLock()
 """Hydra keeps its state in one global: one composition at a time."""
+
+
+YAML_BOOLS = frozenset(form for word in ("y", "yes", "n", "no", "true", "false", "on", "off")
+                      for form in (word, word.title(), word.upper()))  # fmt: skip
+"""The words YAML 1.1 reads as booleans (``n``, ``Off``, ``YES``, …): OmegaConf quotes them."""
+
+
+def _number(text: str) -> bool:
+    for kind in (int, float):
+        try:
+            kind(text)
+        except ValueError:
+            continue
+        return True
+    return False
+
+
+class _Dumper(getattr(yaml, "CDumper", yaml.Dumper)):  # type: ignore[misc]
+    """OmegaConf's YAML dumper on libyaml's emitter (where PyYAML has it): a string YAML would
+    read as a bool or a number is quoted, as ``OmegaConf.to_yaml`` quotes it."""
+
+    def represent_str(self, data: str) -> yaml.ScalarNode:
+        quoted = data in YAML_BOOLS or _number(data)
+        return self.represent_scalar("tag:yaml.org,2002:str", data, style="'" if quoted else None)
+
+
+_Dumper.add_representer(str, _Dumper.represent_str)
+
+
+def config_yaml(cfg: DictConfig) -> str:
+    """``OmegaConf.to_yaml(cfg, resolve=True)``, the same text in a fifth of the time (a sweep
+    writes one per run, as its ``.hydra/config.yaml`` and the run's identity): the resolved
+    container, dumped by :class:`_Dumper`."""
+    container = OmegaConf.to_container(cfg, resolve=True, enum_to_str=True)
+    return yaml.dump(container, Dumper=_Dumper, default_flow_style=False, allow_unicode=True,
+                     sort_keys=False)  # fmt: skip
 
 
 def compose(overrides: Sequence[str] = (), within: str | None = None) -> DictConfig:

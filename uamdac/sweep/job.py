@@ -39,7 +39,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import yaml
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from uamdac import interrupts, provenance
 from uamdac.compose import Varied
@@ -147,14 +147,14 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
     """One run of the grid into ``<sweep>/<name>`` (default ``<sweep>/<num>``) by launched job
     ``job``: ``ok``, ``skipped`` (complete already) or ``failed`` (recorded, never raised)."""
     from uamdac.app import produce
-    from uamdac.compose import flat_values, typed_config
+    from uamdac.compose import config_yaml, flat_values, typed_config
     from uamdac.geometry import setup
     from uamdac.pipeline import format_summary
 
     outdir = sweep_dir / (name or str(num))
     started = time.perf_counter()
     try:
-        text = OmegaConf.to_yaml(cfg, resolve=True)
+        text = config_yaml(cfg)
     except Exception as exc:  # e.g. an interpolation that does not resolve
         return progress.mark(sweep_dir, Outcome.failed(num, exc))
     try:

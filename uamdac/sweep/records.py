@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig
 
 from uamdac import provenance
 from uamdac.errors import one_line
@@ -90,7 +90,9 @@ def config_hash(config: DictConfig | str, inputs: dict[str, str] | None = None) 
     content of every input file it reads (``inputs``:
     :func:`uamdac.provenance.input_digests`). Composition orders keys by the defaults list,
     the same for every run of a sweep."""
-    text = config if isinstance(config, str) else OmegaConf.to_yaml(config, resolve=True)
+    from uamdac.compose import config_yaml
+
+    text = config if isinstance(config, str) else config_yaml(config)
     files = json.dumps(inputs or {}, sort_keys=True)
     return hashlib.sha256(f"{source_digest()}\n{text}\n{files}".encode()).hexdigest()[:16]
 
