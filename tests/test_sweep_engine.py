@@ -269,12 +269,14 @@ def test_importing_the_light_modules_loads_neither_pyomo_nor_matplotlib():
         "uamdac.sweep.job, uamdac.sweep.grid, hydra_plugins.uamdac_sweeper.sweeper, "
         "uamdac.pipeline, uamdac.app, uamdac.solve, uamdac.solve.strategies\n"
         "print(light, any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules} & {'seaborn', 'scipy'}))\n"
         "uamdac.run([])  # the DP serves every corridor of the default day: HiGHS is not loaded\n"
         "print(any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
     )
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip
-    assert proc.stdout.splitlines() == ["[] False", "False"]  # import uamdac loads none
+    # import uamdac loads none; the figures load seaborn (and scipy) only for its own palettes
+    assert proc.stdout.splitlines() == ["[] False", "[]", "False"]
     code = "import sys, uamdac.sweep.gather, uamdac.sweep.job; print('matplotlib' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip
@@ -336,3 +338,24 @@ def test_figures_drawn_on_two_processes_are_all_written_and_a_failed_share_is_re
     assert children() == before  # the copy was stopped and reaped
     assert draw_all([figure("alone.txt")], workers=2) == [tmp_path / "alone.txt"]
     assert (tmp_path / "alone.txt").read_text() == "alone.txt by parent"
+
+
+def test_the_sweep_heatmap_is_seaborns_on_matplotlib_alone(tmp_path):
+    """The sweep figures' palettes and annotated heatmaps need no seaborn: viridis sampled as
+    seaborn samples it, each cell annotated in the colour that reads on it, a missing value
+    left empty."""
+    import matplotlib.pyplot as plt
+    import seaborn as sns
+
+    from uamdac.plots.base import annotated_heatmap, palette_of
+
+    assert np.allclose(palette_of("viridis", 5), sns.color_palette("viridis", 5))
+    assert palette_of("deep", 3) == [tuple(c) for c in sns.color_palette("deep", 3)]
+    grid = pd.DataFrame([[1.0, 50.0], [np.nan, 100.0]], index=[0.2, 0.1], columns=[2, 4])
+    fig, ax = plt.subplots()
+    annotated_heatmap(ax, grid, "viridis", ".0f", bar="served")
+    texts = {t.get_text(): t.get_color() for t in ax.texts}
+    assert texts == {"1": "white", "50": "white", "100": "black"}  # dark violet, light yellow
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["0.2", "0.1"]  # first row on top
+    assert ax.get_ylim() == (2.0, 0.0) and len(fig.axes) == 2  # the colour bar
+    plt.close(fig)

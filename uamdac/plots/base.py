@@ -1,5 +1,9 @@
 """What every figure shares: the Agg backend, atomic saving, drawing figures on two processes,
-the policies' titles and the clock-hour axis."""
+the policies' titles, the clock-hour axis, palettes and annotated heatmaps.
+
+seaborn is imported only where a figure asks for one of its own palettes (``deep``,
+``muted``): it loads ``scipy.stats`` (0.65 s), which a sweep's parent would otherwise import
+while its workers need both cores; the sweep figures use matplotlib's colour maps alone."""
 
 from __future__ import annotations
 
@@ -102,6 +106,63 @@ def draw_all(drawings: Sequence[Drawing], workers: int = 1, timeout: float = 300
         for drawing in theirs:
             drawing.draw()
     return [d.path for d in drawings]
+
+
+SEQUENTIAL = ("viridis", "magma", "magma_r", "plasma", "cividis")
+"""matplotlib colour maps :func:`palette_of` samples itself."""
+
+
+def palette_of(name: str, n: int) -> list[tuple[float, float, float]]:
+    """``n`` colours: a matplotlib colour map of :data:`SEQUENTIAL` sampled as seaborn samples
+    one (evenly, both ends left out), or seaborn's palette ``name`` (``deep``, ``muted``)."""
+    if name in SEQUENTIAL:
+        samples = plt.get_cmap(name)(np.linspace(0, 1, n + 2)[1:-1])
+        return [tuple(map(float, c[:3])) for c in samples]
+    import seaborn as sns
+
+    return [tuple(map(float, c)) for c in sns.color_palette(name, n)]
+
+
+def luminance(rgba: np.ndarray) -> np.ndarray:
+    """The relative luminance (WCAG) of each colour of an ``(..., 3 or 4)`` array."""
+    rgb = np.asarray(rgba)[..., :3]
+    linear = np.where(rgb <= 0.03928, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    return linear @ np.array([0.2126, 0.7152, 0.0722])
+
+
+def annotated_heatmap(
+    ax: plt.Axes,
+    grid: pd.DataFrame,
+    cmap: str,
+    fmt: str,
+    bar: str | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+) -> None:
+    """``grid`` as cells (its first row on top, white lines between them, a missing value left
+    empty), each annotated with its value in ``fmt`` in black or white, whichever reads on the
+    cell, its rows and columns as tick labels, and a colour bar labelled ``bar`` unless it is
+    ``None``: seaborn's annotated heatmap, on matplotlib alone."""
+    values = grid.to_numpy(dtype=float)
+    shown = values[np.isfinite(values)]
+    low = vmin if vmin is not None else (float(shown.min()) if shown.size else 0.0)
+    high = vmax if vmax is not None else (float(shown.max()) if shown.size else 1.0)
+    mesh = ax.pcolormesh(np.ma.masked_invalid(values), cmap=cmap, vmin=low, vmax=high,
+                         edgecolors="white", linewidth=0.5)  # fmt: skip
+    rows, cols = values.shape
+    ax.set(xlim=(0, cols), ylim=(rows, 0))
+    for spine in ax.spines.values():
+        spine.set_visible(False)
+    ax.set_xticks(np.arange(cols) + 0.5, [str(c) for c in grid.columns])
+    ax.set_yticks(np.arange(rows) + 0.5, [str(r) for r in grid.index])
+    dark = luminance(mesh.cmap(mesh.norm(values))) <= 0.408
+    for (row, col), value in np.ndenumerate(values):
+        if np.isfinite(value):
+            ax.text(col + 0.5, row + 0.5, format(value, fmt), ha="center", va="center",
+                    fontsize=8, color="white" if dark[row, col] else "black")  # fmt: skip
+    if bar is not None:
+        colour_bar = ax.figure.colorbar(mesh, ax=ax, label=bar)
+        colour_bar.outline.set_linewidth(0)
 
 
 def clock_hours(frame: pd.DataFrame) -> np.ndarray:

@@ -8,10 +8,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
 from matplotlib.ticker import MaxNLocator
 
-from uamdac.plots.base import TITLES, hour_axis, save, slot_edges
+from uamdac.plots.base import TITLES, hour_axis, palette_of, save, slot_edges
 
 EVENT_COLOURS = {"closure": "tab:gray", "capacity": "tab:orange", "surge": "tab:purple",
                  "mission": "tab:red"}  # fmt: skip
@@ -49,7 +48,7 @@ def disruption_timeline(
     directions = list(dict.fromkeys(rows["direction"]))
     mine = events[events["corridor"] == corridor] if len(events) else events
     sign = {d: 1 if n == 0 else -1 for n, d in enumerate(directions)}
-    colours = dict(zip(directions, sns.color_palette("deep", 2), strict=True))
+    colours = dict(zip(directions, palette_of("deep", 2), strict=True))
     ratios = [1.4] + [1] * len(policies)
     size = (11, 2.0 + 1.9 * len(policies))
     fig, axes = plt.subplots(len(ratios), 1, figsize=size, sharex=True, squeeze=False,
@@ -57,7 +56,7 @@ def disruption_timeline(
     axes = axes[:, 0]
     day = demand[demand["corridor"] == corridor]
     classes = list(dict.fromkeys(day["class"]))
-    shades = dict(zip(classes, sns.color_palette("muted", len(classes)), strict=True))
+    shades = dict(zip(classes, palette_of("muted", len(classes)), strict=True))
     ax = axes[0]
     for direction in directions:
         base = None

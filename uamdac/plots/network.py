@@ -9,9 +9,8 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
 
-from uamdac.plots.base import save
+from uamdac.plots.base import palette_of, save
 
 if TYPE_CHECKING:
     from uamdac.network import Network
@@ -37,7 +36,7 @@ def network_map(
     ops_per_slot under ``policy``) each finite region's centroid is a larger square coloured
     by it and labelled with the percentage."""
     fig, ax = plt.subplots(figsize=(8.5, 8.0))
-    palette = dict(zip(network.region_ids, sns.color_palette("deep", len(network.regions)),
+    palette = dict(zip(network.region_ids, palette_of("deep", len(network.regions)),
                        strict=True))  # fmt: skip
     daily = demand.groupby("corridor")["aircraft"].sum()
     most = max(float(daily.max()) if len(daily) else 0.0, 1.0)

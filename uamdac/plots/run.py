@@ -11,10 +11,9 @@ from typing import TYPE_CHECKING
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
 
 from uamdac.files import safe_names
-from uamdac.plots.base import TITLES, hour_axis, save, shared_legend, slot_edges
+from uamdac.plots.base import TITLES, hour_axis, palette_of, save, shared_legend, slot_edges
 from uamdac.plots.events import disruption_timeline
 from uamdac.plots.network import network_map
 from uamdac.plots.uncertainty import out_of_sample, risk_frontier
@@ -40,7 +39,7 @@ def policy_panels(
     rows = schedule[schedule["corridor"] == corridor]
     policies = list(dict.fromkeys(rows["policy"]))
     directions = list(dict.fromkeys(rows["direction"]))
-    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    palette = dict(zip(directions, palette_of("deep", len(directions)), strict=True))
     widths = {d: 3.0 if n == 0 and len(directions) > 1 else 1.5 for n, d in enumerate(directions)}
     ncols = 2 if len(policies) > 1 else 1
     nrows = int(np.ceil(len(policies) / ncols))
@@ -93,7 +92,7 @@ def airspace_demand(demand: pd.DataFrame, corridor: str, ceiling: int, path: Pat
         keys = ["direction", "slot", "time"]
         rows = rows.groupby(keys, sort=False, observed=True)["aircraft"].sum().reset_index()
     directions = list(dict.fromkeys(rows["direction"]))
-    palette = dict(zip(directions, sns.color_palette("deep", len(directions)), strict=True))
+    palette = dict(zip(directions, palette_of("deep", len(directions)), strict=True))
     fig, ax = plt.subplots(figsize=(11, 3.8))
     for direction in directions:
         part = rows[rows["direction"] == direction]
@@ -136,7 +135,7 @@ def comparison_bars(
         label=summary["policy"].map(lambda p: TITLES.get(p, p)),
         mean_utilization=100 * summary["mean_utilization"],
     )
-    colours = sns.color_palette("deep", len(data))
+    colours = palette_of("deep", len(data))
     fig, axes = plt.subplots(1, 4, figsize=(15, 3.8))
     for ax, (column, title, unit) in zip(axes, panels, strict=True):
         bars = ax.bar(data["label"], data[column], color=colours)
@@ -175,7 +174,7 @@ def travel_time_vs_lanes(
     rows = rows.sort_values("corridor.lanes")
     lanes = rows["corridor.lanes"].to_numpy()
     no_uam = float(rows["mean_door_to_door_minutes_no_uam"].iloc[0])
-    blue, orange = sns.color_palette("deep")[:2]
+    blue, orange = palette_of("deep", 2)
     fig, (left, right) = plt.subplots(1, 2, figsize=(11, 3.9))
     left.plot(lanes, rows["person_hours_saved"].to_numpy(float), marker="o", color=blue,
               label="ours")  # fmt: skip
@@ -211,7 +210,7 @@ def terminal_operations(terminals: pd.DataFrame, path: Path) -> Path:
     rows = terminals[terminals["ops_per_slot"].notna()]
     policies = list(dict.fromkeys(rows["policy"]))
     regions = list(dict.fromkeys(rows["region"]))
-    palette = dict(zip(regions, sns.color_palette("deep", len(regions)), strict=True))
+    palette = dict(zip(regions, palette_of("deep", len(regions)), strict=True))
     ncols = 2 if len(policies) > 1 else 1
     nrows = int(np.ceil(len(policies) / ncols))
     fig, axes = plt.subplots(nrows, ncols, figsize=(6.5 * ncols, 3.4 * nrows), squeeze=False,

@@ -10,12 +10,11 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
 from matplotlib.ticker import MaxNLocator
 
 from uamdac.errors import UamdacError
 from uamdac.files import safe_name
-from uamdac.plots.base import TITLES, Drawing, draw_all, save
+from uamdac.plots.base import TITLES, Drawing, annotated_heatmap, draw_all, palette_of, save
 from uamdac.plots.uncertainty import risk_frontier_sweep
 from uamdac.replicates import t975
 from uamdac.results import RESULTS
@@ -247,7 +246,7 @@ def sweep_lines(
     if y == "policy":
         order = {name: n for n, name in enumerate(TITLES)}
         groups.sort(key=lambda group: order.get(group[0], len(order)))
-    palette = sns.color_palette("viridis" if y != "policy" else "deep", len(groups))
+    palette = palette_of("viridis" if y != "policy" else "deep", len(groups))
     xs = sorted(frame[x].unique())
     position, even = _x_positions(xs)
     colour_of = {value: colour for colour, (value, _) in zip(palette, groups, strict=True)}
@@ -303,9 +302,8 @@ def sweep_heatmap(frame: pd.DataFrame, x: str, y: str, metric: str, title: str, 
     bad = metric in ("shortfall", "shortfall_rate", "waste", "deactivations", "flush_violations")
     # three significant digits, but never in e-notation for values in the hundreds or more
     whole = _whole(grid) or metric in PERCENT or float(np.nanmax(np.abs(grid.to_numpy()))) >= 100
-    sns.heatmap(grid, annot=True, fmt=".0f" if whole else ".3g",
-                cmap="rocket_r" if bad else "viridis", linewidths=0.5, ax=ax,
-                cbar_kws={"label": label(metric)}, annot_kws={"fontsize": 8})  # fmt: skip
+    annotated_heatmap(ax, grid, "magma_r" if bad else "viridis", ".0f" if whole else ".3g",
+                      bar=label(metric))  # fmt: skip
     ax.set_xticklabels([_tick(v) for v in grid.columns])
     ax.set_yticklabels([_tick(v) for v in grid.index], rotation=0)
     ax.set_xlabel(label(x))
@@ -430,7 +428,7 @@ def forecast_degradation(
     rolling = runs[runs["policy"] == "rolling"]
     dynamic = runs[runs["policy"] == "dynamic"]
     horizons = sorted(rolling[lines].unique())
-    colours = dict(zip(horizons, sns.color_palette("viridis", len(horizons)), strict=True))
+    shade = dict(zip(horizons, palette_of("viridis", len(horizons)), strict=True))
     slot_minutes = rows["horizon.slot_minutes"].iloc[0] if "horizon.slot_minutes" in rows else 0
     span = float(rolling[error].max() - rolling[error].min()) or 1.0
     fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -443,7 +441,7 @@ def forecast_degradation(
             hours = f" ({h * slot_minutes / 60:g} h)" if slot_minutes else ""
             ax.errorbar(
                 x, stats["mean"], yerr=[stats["mean"] - stats["min"], stats["max"] - stats["mean"]],
-                fmt="o-", ms=4, capsize=3, color=colours[h], label=f"rolling, H = {h}{hours}",
+                fmt="o-", ms=4, capsize=3, color=shade[h], label=f"rolling, H = {h}{hours}",
             )  # fmt: skip
         if not dynamic.empty:
             ax.axhline(dynamic[column].mean(), color="black", ls="--", lw=1,
@@ -492,10 +490,15 @@ def policy_heatmaps(results: pd.DataFrame, path: Path) -> Path:
         whole = all(_whole(g) for g in grids.values()) or max(abs(low), abs(high)) >= 100
         for n, (ax, (policy, grid)) in enumerate(zip(axes[row], grids.items(), strict=True)):
             last = n == len(policies) - 1
-            sns.heatmap(grid, annot=True, fmt=".0f" if whole else ".3g", cmap="rocket_r",
-                        vmin=low, vmax=high, linewidths=0.5, ax=ax, cbar=last,
-                        cbar_kws={"label": label(metric)} if last else None,
-                        annot_kws={"fontsize": 8})  # fmt: skip
+            annotated_heatmap(
+                ax,
+                grid,
+                "magma_r",
+                ".0f" if whole else ".3g",
+                bar=label(metric) if last else None,
+                vmin=low,
+                vmax=high,
+            )
             ax.set_xticklabels([_tick(v) for v in grid.columns])
             ax.set_yticklabels([_tick(v) for v in grid.index], rotation=0)
             ax.set_xlabel(label(x) if row == len(metrics) - 1 else "")

@@ -9,9 +9,8 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
-import seaborn as sns
 
-from uamdac.plots.base import TITLES, save
+from uamdac.plots.base import TITLES, palette_of, save
 from uamdac.risk import cvar
 
 
@@ -25,7 +24,7 @@ def out_of_sample(
     policies = list(dict.fromkeys(scores["policy"]))
     data = [scores.loc[scores["policy"] == p, "objective"].to_numpy(float) for p in policies]
     fig, ax = plt.subplots(figsize=(9, 0.55 * len(policies) + 1.8))
-    colours = sns.color_palette("deep", len(policies))
+    colours = palette_of("deep", len(policies))
     rows = np.arange(len(policies))[::-1]
     boxes = ax.boxplot(data, positions=rows, orientation="horizontal", whis=(5, 95), widths=0.55,
                        patch_artist=True, flierprops={"marker": ".", "ms": 3, "alpha": 0.5},
@@ -69,7 +68,7 @@ def risk_frontier(
     cost."""
     groups = [(None, points)] if lines is None else list(points.groupby(lines, sort=True))
     fig, axes = plt.subplots(1, len(groups), figsize=(5.2 * len(groups) + 1.0, 4.4), squeeze=False)
-    colours = sns.color_palette("viridis", len(groups) + 1)
+    colours = palette_of("viridis", len(groups) + 1)
     for ax, colour, (key, frame) in zip(axes[0], colours, groups, strict=False):
         frame = frame.sort_values("omega")
         ax.plot(frame["cvar"], frame["expected"], "o-", color=colour, ms=5)
