@@ -271,7 +271,7 @@ def test_importing_the_light_modules_loads_neither_pyomo_nor_matplotlib():
         "print(light, any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
         "print(sorted({m.split('.')[0] for m in sys.modules} & {'seaborn', 'scipy'}))\n"
         "uamdac.run([])  # the DP serves every corridor of the default day: HiGHS is not loaded\n"
-        "print(any(m.split('.')[0] == 'pyomo' for m in sys.modules))\n"
+        "print(any(m.split('.')[0] in ('pyomo', 'highspy') for m in sys.modules))\n"
     )
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
                           text=True, check=True)  # fmt: skip

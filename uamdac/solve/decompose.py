@@ -36,7 +36,6 @@ from __future__ import annotations
 import math
 import time
 
-import highspy
 import numpy as np
 
 from uamdac.classes import classed, fill, total
@@ -324,6 +323,8 @@ def window_program(
                 else:  # a deactivation outside the program: today's
                     constant += max(0.0, previous(base + k)[1] - lane(base + k)[1])
         entries.append((index, value, -np.inf, float(rule.available[t]) - constant))
+    import highspy  # only a repair's window program: the DP path of a run loads none
+
     h = silent_highs()
     h.setOptionValue("threads", 1)
     h.setOptionValue("mip_rel_gap", REPAIR_GAP)

@@ -26,11 +26,14 @@ from __future__ import annotations
 import os
 import sys
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-import highspy
 import numpy as np
 
 from uamdac.corridors import Corridor
+
+if TYPE_CHECKING:
+    import highspy
 
 DEPARTURE, ARRIVAL = 0, 1
 """The kind of an incidence entry of :class:`RegionRows`."""
@@ -218,6 +221,8 @@ def max_served(rows: RegionRows, upper: np.ndarray, exact: bool = True) -> np.nd
     n, m = held.size, used_rows.size
     order = np.lexsort((row_index, local))  # column-major entries
     starts = np.searchsorted(local[order], np.arange(n + 1)).astype(np.int32)
+    import highspy  # only where a terminal is over capacity: a run without loads none
+
     lp = highspy.HighsLp()
     lp.num_col_ = n
     lp.num_row_ = m
@@ -244,6 +249,8 @@ def max_served(rows: RegionRows, upper: np.ndarray, exact: bool = True) -> np.nd
 def silent_highs() -> highspy.Highs:
     """A HiGHS with its output off; the banner it prints on its first construction in a process
     goes to /dev/null (Pyomo's interface captures it the same way), not into the run's log."""
+    import highspy
+
     sys.stdout.flush()
     saved = os.dup(1)
     try:
@@ -260,6 +267,8 @@ def silent_highs() -> highspy.Highs:
 def run_program(lp: highspy.HighsLp) -> np.ndarray:
     """Solve a served-flight program (a fresh HiGHS: re-running one whose integrality changed
     after a solve was seen to return a wrong solution) and return its column values."""
+    import highspy
+
     h = silent_highs()
     h.setOptionValue("threads", 1)
     h.setOptionValue("mip_rel_gap", 0.0)
