@@ -241,3 +241,14 @@ def test_leave_keeps_the_exit_code_and_runs_the_exit_hooks(code, rc, err):
     assert done.returncode == rc
     assert done.stdout == "bufferedthread ended\nhook ran\n"
     assert done.stderr == err
+
+
+def test_leave_under_a_profiler_exits_the_usual_way(tmp_path):
+    """A profiler reports after the program: under ``cProfile`` the command exits the usual
+    way (``SystemExit``, which cProfile's main takes as the end), so the profile is written."""
+    script = tmp_path / "prog.py"
+    script.write_text("from uamdac.__main__ import leave\nleave(4)\n")
+    out = tmp_path / "prog.prof"
+    done = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(out), str(script)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=60)  # fmt: skip
+    assert done.returncode == 0 and out.stat().st_size > 0, done.stderr

@@ -199,7 +199,10 @@ def leave(code: object = 0) -> NoReturn:
     ``atexit`` hooks (logging's flush), flush the streams, then ``os._exit``. The teardown it
     skips frees every module one by one (pandas, matplotlib, Hydra: about 0.35 s), memory the
     operating system takes back anyway. ``code`` is what ``SystemExit`` carries: ``None`` is 0,
-    any other non-integer is printed and is 1."""
+    any other non-integer is printed and is 1. Under a profiler or a tracer (``cProfile``,
+    coverage), which report after the program ends, the exit is the usual one."""
+    if sys.getprofile() is not None or sys.gettrace() is not None:  # a profiler or coverage
+        sys.exit(code)  # writes its report after the program: the usual exit
     if code is None:
         code = 0
     elif not isinstance(code, int):
