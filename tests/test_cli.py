@@ -222,33 +222,32 @@ def test_the_bare_command_runs_the_default_day(tmp_path):
     assert (run / "metrics.parquet").is_file()
 
 
-@pytest.mark.parametrize(
-    ("code", "rc", "err"), [("None", 0, ""), ("3", 3, ""), ("'a reason'", 1, "a reason\n")]
-)
-def test_leave_keeps_the_exit_code_and_runs_the_exit_hooks(code, rc, err):
-    """``leave`` skips only the interpreter's teardown: the exit code is SystemExit's, the
-    ``atexit`` hooks and a thread that is not a daemon still run, buffered output is flushed."""
+def test_the_command_exits_with_its_code_and_its_objects_frozen(tmp_path):
+    """``entry`` (the ``uamdac`` script, ``python -m uamdac``) freezes what is alive at exit, so
+    the teardown skips its garbage collections; the exit code and the exit hooks are as usual
+    (a hook registered before it runs after it)."""
     program = (
-        "import atexit, sys, threading, time\n"
-        "from uamdac.__main__ import leave\n"
-        "atexit.register(lambda: print('hook ran'))\n"
-        "threading.Thread(target=lambda: (time.sleep(0.2), print('thread ended'))).start()\n"
-        "sys.stdout.write('buffered')\n"
-        f"leave({code})\n"
+        "import atexit, gc, sys\n"
+        "atexit.register(lambda: print('frozen at exit:', gc.get_freeze_count() > 0))\n"
+        "from uamdac.__main__ import entry\n"
+        "sys.argv = ['uamdac', 'corridor.lanes=-3']\n"
+        "entry()\n"
     )
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
-                          cwd=ROOT, timeout=60)  # fmt: skip
-    assert done.returncode == rc
-    assert done.stdout == "bufferedthread ended\nhook ran\n"
-    assert done.stderr == err
+                          cwd=tmp_path, timeout=120)  # fmt: skip
+    assert done.returncode == 2
+    assert done.stdout == "frozen at exit: True\n"
+    assert done.stderr.startswith("uamdac: error: corridor.lanes: must be an integer >= 1")
 
 
-def test_leave_under_a_profiler_exits_the_usual_way(tmp_path):
-    """A profiler reports after the program: under ``cProfile`` the command exits the usual
-    way (``SystemExit``, which cProfile's main takes as the end), so the profile is written."""
-    script = tmp_path / "prog.py"
-    script.write_text("from uamdac.__main__ import leave\nleave(4)\n")
-    out = tmp_path / "prog.prof"
-    done = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(out), str(script)],
-                          capture_output=True, text=True, cwd=ROOT, timeout=60)  # fmt: skip
-    assert done.returncode == 0 and out.stat().st_size > 0, done.stderr
+def test_a_sweep_worker_freezes_at_exit_once():
+    program = (
+        "import atexit, gc\n"
+        "atexit.register(lambda: print(gc.get_freeze_count() > 0))\n"
+        "from uamdac.sweep.job import spare_the_exit\n"
+        "spare_the_exit(); spare_the_exit()\n"
+        "print(len(__import__('uamdac.sweep.job').sweep.job._spared))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
+                          cwd=ROOT, timeout=60, check=True)  # fmt: skip
+    assert done.stdout.split() == ["1", "True"]

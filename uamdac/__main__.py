@@ -2,12 +2,10 @@
 (a single run) and :func:`uamdac.sweep.job.run_job` (a job of a sweep)."""
 
 import atexit
-import contextlib
+import gc
 import os
 import sys
-import threading
 from pathlib import Path
-from typing import NoReturn
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -193,38 +191,14 @@ def answer(typed: list[str], seen: list[int]) -> None:
         sys.exit(2)
 
 
-def leave(code: object = 0) -> NoReturn:
-    """End the process as the interpreter would, without its teardown: join the threads that
-    are not daemons and run their exit hooks (loky's shutdown of its idle workers), run the
-    ``atexit`` hooks (logging's flush), flush the streams, then ``os._exit``. The teardown it
-    skips frees every module one by one (pandas, matplotlib, Hydra: about 0.35 s), memory the
-    operating system takes back anyway. ``code`` is what ``SystemExit`` carries: ``None`` is 0,
-    any other non-integer is printed and is 1. Under a profiler or a tracer (``cProfile``,
-    coverage), which report after the program ends, the exit is the usual one."""
-    if sys.getprofile() is not None or sys.gettrace() is not None:  # a profiler or coverage
-        sys.exit(code)  # writes its report after the program: the usual exit
-    if code is None:
-        code = 0
-    elif not isinstance(code, int):
-        print(code, file=sys.stderr)
-        code = 1
-    threading._shutdown()  # type: ignore[attr-defined]  # the interpreter's own first step
-    atexit._run_exitfuncs()
-    for stream in (sys.stdout, sys.stderr):
-        with contextlib.suppress(OSError, ValueError):  # a closed or broken pipe
-            stream.flush()
-    os._exit(code)
-
-
-def entry() -> NoReturn:
-    """The ``uamdac`` command and ``python -m uamdac``: :func:`cli`, then :func:`leave` with its
-    exit code. An error :func:`cli` does not turn into an exit code (its traceback, under
-    ``HYDRA_FULL_ERROR=1``) ends the process the usual way."""
-    try:
-        cli()
-    except SystemExit as exc:
-        leave(exc.code)
-    leave(0)
+def entry() -> None:
+    """The ``uamdac`` command and ``python -m uamdac``: :func:`cli`, with the exit spared the
+    interpreter's last garbage collections. At exit every object still alive is frozen
+    (``gc.freeze``, the last exit hook), so the teardown frees the modules without first
+    walking every object pandas, matplotlib and Hydra left (0.4 s of a sweep's exit, 0.06 s
+    with it); exit codes, exit hooks and profilers are as usual."""
+    atexit.register(gc.freeze)
+    cli()
 
 
 if __name__ == "__main__":
