@@ -106,8 +106,14 @@ ConfigStore.instance().store(
 )
 
 
-def _preload() -> None:
-    """Import the table and figure stack (pandas, pyarrow, matplotlib: ~1.5 s)."""
+def _preload(sweep_dir: Path, workers: int, patience: float = 10.0) -> None:
+    """Import the table and figure stack (pandas, pyarrow, matplotlib: ~1 s) once the first
+    ``workers`` jobs have started (each writes its ``.jobs/<job>.pid``), or after ``patience``
+    seconds. Started earlier, its imports hold the parent's interpreter lock while the
+    launcher's threads start the workers, and they start 0.25 s later."""
+    deadline = time.monotonic() + patience
+    while len(list((sweep_dir / JOBS).glob("*.pid"))) < workers and time.monotonic() < deadline:
+        time.sleep(0.05)
     with contextlib.suppress(Exception):
         importlib.import_module("uamdac.sweep.gather")
         importlib.import_module("uamdac.plots")
@@ -285,7 +291,9 @@ class UamdacSweeper(Sweeper):
                      f"{len(starts)} jobs on {self.workers()} workers{where}")  # fmt: skip
             mode = progress.mode_for(self.quiet)
             # the parent only waits while the jobs run: load what gathering and drawing need
-            threading.Thread(target=_preload, name="sweep-preload", daemon=True).start()
+            started_first = min(len(starts), self.workers())
+            threading.Thread(target=_preload, args=(sweep_dir, started_first), daemon=True,
+                             name="sweep-preload").start()  # fmt: skip
             from uamdac.sweep.job import stop_workers
 
             stop = functools.partial(stop_workers, sweep_dir, grace=0.0)
