@@ -7,10 +7,12 @@ because the machine is shared and absolute seconds drift between runs.
 
 from __future__ import annotations
 
+import compileall
 import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 
 @dataclass(frozen=True)
@@ -20,6 +22,14 @@ class Row:
     value: float | str
     unit: str = "s"
     note: str = ""
+
+
+def compile_sources(root: Path) -> None:
+    """Write the bytecode of ``root``'s ``uamdac`` and ``hydra_plugins``, as a user's first run
+    writes it: under ``PYTHONDONTWRITEBYTECODE=1`` (set on this machine) every process would
+    compile them again, 0.2 s each, and a sweep starts three."""
+    for folder in ("uamdac", "hydra_plugins"):
+        compileall.compile_dir(root / folder, quiet=1)
 
 
 def peak_mb() -> float:

@@ -1,4 +1,6 @@
-"""Run every benchmark module and print one table (``make bench``, ``ARGS="--repeats 9"``)."""
+"""Run every benchmark module and print one table (``make bench``, ``ARGS="--repeats 9"``).
+The sources' bytecode is written first (:func:`benchmarks.compile_sources`), as any run after a
+user's first finds it."""
 
 from __future__ import annotations
 
@@ -8,9 +10,12 @@ import os
 import pkgutil
 import platform
 import time
+from pathlib import Path
 
 import benchmarks
-from benchmarks import Row
+from benchmarks import Row, compile_sources
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 def fmt(value: float | str) -> str:
@@ -36,6 +41,7 @@ def main() -> None:
         names = [n for n in names if n in args.only.split(",")]
     rows: list[Row] = []
     started = time.perf_counter()
+    compile_sources(ROOT)
     for name in names:
         print(f"[bench] {name} ...", flush=True)
         rows += importlib.import_module(f"benchmarks.{name}").run(args.repeats)

@@ -15,7 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from benchmarks import Row
+from benchmarks import Row, compile_sources
 
 ROOT = Path(__file__).resolve().parents[1]
 BASELINE = "825739d"
@@ -55,6 +55,7 @@ def run(repeats: int) -> list[Row]:
         )
         if made.returncode != 0:
             return [Row(section, "baseline", "skipped", "", f"no worktree of {BASELINE}")]
+        compile_sources(base)
         try:
             ours, theirs = [], []
             for _ in range(max(1, repeats // 2)):
