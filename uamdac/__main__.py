@@ -7,6 +7,11 @@ import os
 import sys
 from pathlib import Path
 
+if __name__ == "__main__":  # a sweep's workers start while Hydra loads (uamdac.sweep.warm)
+    from uamdac.sweep import warm
+
+    warm.start(sys.argv[1:])
+
 import hydra
 from hydra.core.hydra_config import HydraConfig
 from hydra.errors import HydraException
@@ -198,7 +203,17 @@ def entry() -> None:
     walking every object pandas, matplotlib and Hydra left (0.4 s of a sweep's exit, 0.06 s
     with it); exit codes, exit hooks and profilers are as usual."""
     atexit.register(gc.freeze)
-    cli()
+    typed = sys.argv[1:]
+    if option_error(typed) is None and mode_error(typed) is None:
+        from uamdac.sweep import warm
+
+        warm.start(typed)  # a sweep's workers, warm by the time its launcher asks for them
+    try:
+        cli()
+    finally:
+        from uamdac.sweep import warm
+
+        warm.stop()
 
 
 if __name__ == "__main__":

@@ -301,6 +301,12 @@ class UamdacSweeper(Sweeper):
             # the whole process group) can end first: its warning says nothing, the parent
             # has ended them itself (stop)
             warnings.filterwarnings("ignore", "Failed to kill subprocesses", UserWarning)
+            from uamdac.sweep import warm
+
+            if launched:  # the workers started early (warm.start) are the launcher's now
+                warm.used()
+            else:
+                warm.stop()
             with progress.watch(sweep_dir, len(runs), mode), interrupts.on_signal(stop):
                 try:
                     returns = self.launcher.launch(launched, initial_job_idx=0) if launched else []
