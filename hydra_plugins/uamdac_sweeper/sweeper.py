@@ -281,8 +281,10 @@ class UamdacSweeper(Sweeper):
                          f"since they ran ({files}{more})")  # fmt: skip
             queued, starts = grid.queue(todo, self.workers(), self.runs_per_job)
             write_queue(sweep_dir, queued, starts, names)
-            launched = [[*queued[start][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}"]
-                        for k, start in enumerate(starts)]  # fmt: skip
+            # each run writes its own .hydra folder (uamdac.sweep.job.run_one); a job's own
+            # (its first run's config again, Hydra's settings) would cost the job 40 ms
+            launched = [[*queued[start][1], *moved, f"hydra.sweep.subdir={JOBS}/{k}",
+                         "hydra.output_subdir=null"] for k, start in enumerate(starts)]  # fmt: skip
             if self.verbose:
                 for num, overrides in todo:
                     self.say(f"#{num} : {' '.join(overrides)}")
