@@ -5,6 +5,7 @@ call that draws the sweep figures (:func:`uamdac.plots.write_sweep_figures`)."""
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 from collections.abc import Sequence
@@ -41,21 +42,37 @@ def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
 
 
 def override_columns(overrides: Sequence[str]) -> dict[str, Any]:
-    """A failed run's swept values when its config never composed: ``key=value`` as typed by
-    Hydra's parser."""
-    from hydra.core.override_parser.overrides_parser import OverridesParser
-
-    parser = OverridesParser.create()
+    """A run's swept values (and a failed run's config when it never composed): ``key=value``
+    as typed by Hydra's parser."""
     out: dict[str, Any] = {}
     for text in overrides:
-        try:
-            (override,) = parser.parse_overrides([text])
-            value = override.value()
-        except Exception:
-            continue
-        if isinstance(value, bool | int | float | str):
-            out[key_of(text)] = value
+        parsed = _parsed(text)
+        if parsed is not None:
+            out[parsed[0]] = parsed[1]
     return out
+
+
+@functools.lru_cache(maxsize=4096)
+def _parsed(text: str) -> tuple[str, Any] | None:
+    """``(key, value)`` of one override as Hydra's parser reads it (a grid's runs repeat each
+    value: parsed once), ``None`` when it does not parse or its value is not a scalar."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    try:
+        (override,) = OverridesParser.create().parse_overrides([text])
+        value = override.value()
+    except Exception:
+        return None
+    return (key_of(text), value) if isinstance(value, bool | int | float | str) else None
+
+
+def with_columns(frame: pd.DataFrame, values: dict[str, Any]) -> pd.DataFrame:
+    """``frame.assign(**values)`` (each value on every row, as its own column at the end), in
+    one step rather than one column at a time: the same table, in a third of the time."""
+    if frame.columns.isin(list(values)).any():
+        return frame.assign(**values)
+    extra = pd.DataFrame({k: [v] * len(frame) for k, v in values.items()}, index=frame.index)
+    return pd.concat([frame, extra], axis=1)
 
 
 def gather(sweep_dir: Path, runs: Sequence[Run], names: dict[int, str],
@@ -82,7 +99,7 @@ def gather(sweep_dir: Path, runs: Sequence[Run], names: dict[int, str],
                 metrics = outcome.metrics if outcome else None
                 if metrics is None:  # a run skipped as complete, or from a file-based launcher
                     metrics = pd.read_parquet(outdir / "metrics.parquet")
-                frames.append(metrics.assign(**values, **run, error=None))
+                frames.append(with_columns(metrics, {**values, **run, "error": None}))
                 continue
             except Exception as exc:  # a file changed after its digest was taken
                 error = f"metrics.parquet unreadable ({type(exc).__name__}); run it again"
