@@ -384,8 +384,9 @@ def write_sweep_figures(
         )
     lines = outdir / "sweep_lines.png"
     title = f"{who}, sweep over {over}{filters}{mean}{shown}"
-    # costs as measured on the card sweep: the four-panel lines take about two heatmaps
-    drawings = [Drawing(lines, 2.0, lambda: sweep_lines(frame, x, y, metrics, title, lines))]
+    # costs as measured on the card sweep: the four-panel lines take about three heatmaps
+    # (0.6 s against 0.19 s), so on two processes they are drawn beside the four heatmaps
+    drawings = [Drawing(lines, 3.2, lambda: sweep_lines(frame, x, y, metrics, title, lines))]
     if y and y != "policy" and frame[y].nunique() > 1:
         for metric in metrics:
             title_m = f"{who}: {label(metric)}{filters}{mean}{shown}"
