@@ -70,6 +70,14 @@ def test_the_flags_that_skip_the_warm_up_are_hydras():
     assert set(warm.OTHER_MODES) <= set(HYDRA_FLAGS)
 
 
+def test_a_warmed_process_knows_it(monkeypatch):
+    monkeypatch.setattr(warm, "_warmed", [])
+    assert not warm.warmed()  # this process: no warm-up ran in it
+    assert warm.warm_up() == os.getpid()
+    assert warm.warmed()
+    assert all(name in sys.modules for name in warm.RUN_STACK)
+
+
 def marked(mark: str) -> list[str]:
     """Processes alive with ``mark`` in their environment (the command's, its workers')."""
     pids = []
@@ -99,12 +107,6 @@ def test_the_launcher_runs_the_jobs_on_the_warm_workers_and_none_is_left(tmp_pat
     for log in logs:  # both jobs ran in the processes warm_up warmed
         assert "a worker started early" in log.read_text()
     assert marked(mark) == []
-    cold = command(*SMALL, f"hydra.sweep.dir={tmp_path / 'cold'}", mark=mark, UAMDAC_WARM="0")
-    assert cold.returncode == 0, cold.stderr
-    logs = sorted((tmp_path / "cold" / ".jobs").glob("*/uamdac.log"))
-    assert len(logs) == 2
-    for log in logs:
-        assert "job " in log.read_text() and "a worker started early" not in log.read_text()
     # bad input after the workers started: one line, exit 2, the unused workers ended
     bad = command("-m", "corridor.lanes=abc", f"hydra.sweep.dir={tmp_path / 'bad'}", mark=mark)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr

@@ -274,11 +274,11 @@ def _run_job(cfg: DictConfig, hydra_cfg: Any) -> list[Outcome]:
     if int(manifest["parent"]) != os.getpid():  # a worker process: the parent may stop it
         _write_json(pid_path(sweep_dir, job), {"pid": os.getpid(), "host": socket.gethostname()})
         spare_the_exit()
+    quiet_console()
     from uamdac.sweep.warm import warmed
 
     how = ", a worker started early (uamdac.sweep.warm)" if warmed() else ""
-    log.info("job %d in process %d%s", job, os.getpid(), how)
-    quiet_console()
+    log.info("job %d in process %d%s", job, os.getpid(), how)  # the job's log, not the console
     queued = json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]
     runs: list[Run] = [(int(n), list(o)) for n, o, _ in queued]
     names = {int(n): str(name) for n, _, name in queued}
