@@ -359,3 +359,18 @@ def test_the_sweep_heatmap_is_seaborns_on_matplotlib_alone(tmp_path):
     assert [t.get_text() for t in ax.get_yticklabels()] == ["0.2", "0.1"]  # first row on top
     assert ax.get_ylim() == (2.0, 0.0) and len(fig.axes) == 2  # the colour bar
     plt.close(fig)
+
+
+def test_a_runs_columns_added_in_one_step_are_assigns_own():
+    from uamdac.sweep.gather import with_columns
+
+    frame = pd.DataFrame({"policy": pd.Categorical(["a", "b"]), "served": [1, 2],
+                          "rate": [0.5, 0.25]})  # fmt: skip
+    values = {"swept.corridor.lanes": 4, "swept.demand.pc": 0.3, "swept.network": "pair",
+              "swept.flag": True, "run": 7, "run_dir": "7", "config_hash": None,
+              "run_seconds": 0.2, "error": None}  # fmt: skip
+    ours, theirs = with_columns(frame, values), frame.assign(**values)
+    pd.testing.assert_frame_equal(ours, theirs)
+    assert list(ours.dtypes.astype(str)) == list(theirs.dtypes.astype(str))
+    clash = with_columns(frame, {"served": 0, "run": 1})  # a metric's own name: assign's answer
+    pd.testing.assert_frame_equal(clash, frame.assign(served=0, run=1))
