@@ -203,16 +203,14 @@ def entry() -> None:
     walking every object pandas, matplotlib and Hydra left (0.4 s of a sweep's exit, 0.06 s
     with it); exit codes, exit hooks and profilers are as usual."""
     atexit.register(gc.freeze)
+    from uamdac.sweep import warm
+
     typed = sys.argv[1:]
     if option_error(typed) is None and mode_error(typed) is None:
-        from uamdac.sweep import warm
-
         warm.start(typed)  # a sweep's workers, warm by the time its launcher asks for them
     try:
         cli()
     finally:
-        from uamdac.sweep import warm
-
         warm.stop()
 
 
