@@ -1,6 +1,6 @@
-"""The sweep's workers started early (uamdac.sweep.warm): the arguments joblib is asked for are
-the launcher's own, so the launcher gets those workers; a command line that may not use them
-starts none; workers nobody used are ended, never left behind."""
+"""The sweep workers' fork server (uamdac.sweep.warm): started for the default launcher's
+workers with the environment joblib would give them, only for a command line that will use
+them; a server nobody used is ended, and nothing is left behind."""
 
 from __future__ import annotations
 
@@ -13,7 +13,6 @@ import uuid
 import pytest
 from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
-from omegaconf import OmegaConf
 
 from uamdac.__main__ import HYDRA_FLAGS
 from uamdac.sweep import STATE, warm
@@ -21,19 +20,34 @@ from uamdac.sweep import STATE, warm
 SMALL = ["-m", "corridor.lanes=2,4", "policy.names=[fixed_split]"]
 
 
-def test_the_warm_up_asks_joblib_for_what_the_default_launcher_asks():
-    from hydra_plugins.hydra_joblib_launcher._core import process_joblib_cfg
-
+def test_the_server_is_for_as_many_workers_as_the_default_launcher_starts():
     with initialize_config_dir(version_base="1.3", config_dir=str(CONF)):
         cfg = compose(config_name="config", return_hydra_config=True)
-    launcher = OmegaConf.to_container(cfg.hydra.launcher)
-    assert launcher.pop("_target_").endswith("JoblibLauncher")
-    launcher["backend"] = "loky"  # as the launcher sets it (_core.launch)
-    process_joblib_cfg(launcher)
-    ours = warm.launcher_arguments()
-    process_joblib_cfg(ours)
-    assert ours == launcher
-    assert ours["n_jobs"] == 2
+    assert cfg.hydra.launcher._target_.endswith("JoblibLauncher")
+    assert warm.workers() == cfg.hydra.launcher.n_jobs == 2
+
+
+@pytest.mark.parametrize("workers", [1, 2, 3])
+def test_the_servers_environment_is_the_one_joblib_gives_its_loky_workers(workers, monkeypatch):
+    from joblib._parallel_backends import LokyBackend
+
+    assert tuple(LokyBackend.MAX_NUM_THREADS_VARS) == warm.THREAD_LIMITS
+    for var in (*warm.THREAD_LIMITS, warm.TBB_IPC):
+        monkeypatch.delenv(var, raising=False)
+    assert warm.worker_environment(workers) == LokyBackend()._prepare_worker_env(workers)
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")  # a limit the user set is kept, as joblib keeps it
+    monkeypatch.setenv(warm.TBB_IPC, "0")
+    assert warm.worker_environment(workers) == LokyBackend()._prepare_worker_env(workers)
+    assert warm.worker_environment(workers)["OMP_NUM_THREADS"] == "7"
+
+
+def test_the_environment_is_restored_after_the_block(monkeypatch):
+    monkeypatch.setenv("UAMDAC_TEST_SET", "before")
+    monkeypatch.delenv("UAMDAC_TEST_UNSET", raising=False)
+    with warm.environment({"UAMDAC_TEST_SET": "during", "UAMDAC_TEST_UNSET": "during"}):
+        assert os.environ["UAMDAC_TEST_SET"] == os.environ["UAMDAC_TEST_UNSET"] == "during"
+    assert os.environ["UAMDAC_TEST_SET"] == "before"
+    assert "UAMDAC_TEST_UNSET" not in os.environ
 
 
 @pytest.mark.parametrize(
@@ -70,12 +84,30 @@ def test_the_flags_that_skip_the_warm_up_are_hydras():
     assert set(warm.OTHER_MODES) <= set(HYDRA_FLAGS)
 
 
-def test_a_warmed_process_knows_it(monkeypatch):
-    monkeypatch.setattr(warm, "_warmed", [])
-    assert not warm.warmed()  # this process: no warm-up ran in it
-    assert warm.warm_up() == os.getpid()
-    assert warm.warmed()
-    assert all(name in sys.modules for name in warm.RUN_STACK)
+SERVED = """
+import os, sys
+from uamdac.sweep import warm
+assert warm.start(["-m", "corridor.lanes=2,4"]), "no server"
+pid = warm.server_pid()
+assert pid is not None and os.environ.get(warm.SERVER) is None  # the server's, not ours
+if sys.argv[1] == "used":
+    warm.used()
+warm.stop()
+try:
+    os.kill(pid, 0)
+    print("alive")
+except ProcessLookupError:
+    print("ended")
+"""
+
+
+@pytest.mark.parametrize(("how", "expected"), [("unused", "ended"), ("used", "alive")])
+def test_a_server_no_launch_used_is_ended_at_once(how, expected):
+    env = {k: v for k, v in os.environ.items() if k != "UAMDAC_WARM"}
+    done = subprocess.run([sys.executable, "-c", SERVED, how], cwd=ROOT, text=True,
+                          capture_output=True, timeout=120, env=env)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == expected
 
 
 def marked(mark: str) -> list[str]:
@@ -98,16 +130,16 @@ def command(*args: str, mark: str, **env: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads /proc")
-def test_the_launcher_runs_the_jobs_on_the_warm_workers_and_none_is_left(tmp_path):
+def test_the_launcher_runs_the_jobs_on_workers_the_server_forked_and_none_is_left(tmp_path):
     mark = uuid.uuid4().hex
     done = command(*SMALL, f"hydra.sweep.dir={tmp_path / 'warm'}", mark=mark)
     assert done.returncode == 0, done.stderr
     logs = sorted((tmp_path / "warm" / ".jobs").glob("*/uamdac.log"))
     assert len(logs) == 2
-    for log in logs:  # both jobs ran in the processes warm_up warmed
-        assert "a worker started early" in log.read_text()
+    for log in logs:  # both jobs ran in workers forked from the server
+        assert "forked from the warm server" in log.read_text()
     assert marked(mark) == []
-    # bad input after the workers started: one line, exit 2, the unused workers ended
+    # bad input after the server started: one line, exit 2, the unused server ended
     bad = command("-m", "corridor.lanes=abc", f"hydra.sweep.dir={tmp_path / 'bad'}", mark=mark)
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
     assert "corridor.lanes" in bad.stderr

@@ -7,7 +7,7 @@ import os
 import sys
 from pathlib import Path
 
-if __name__ == "__main__":  # a sweep's workers start while Hydra loads (uamdac.sweep.warm)
+if __name__ == "__main__":  # the sweep workers' fork server starts first (uamdac.sweep.warm)
     from uamdac.sweep import warm
 
     warm.start(sys.argv[1:])
@@ -207,7 +207,7 @@ def entry() -> None:
 
     typed = sys.argv[1:]
     if option_error(typed) is None and mode_error(typed) is None:
-        warm.start(typed)  # a sweep's workers, warm by the time its launcher asks for them
+        warm.start(typed)  # a server forks a sweep's workers, its imports done (uamdac.sweep.warm)
     try:
         cli()
     finally:

@@ -305,7 +305,7 @@ class UamdacSweeper(Sweeper):
             warnings.filterwarnings("ignore", "Failed to kill subprocesses", UserWarning)
             from uamdac.sweep import warm
 
-            if launched:  # the workers started early (warm.start) are the launcher's now
+            if launched:  # the launcher's workers are forked from the warm server (warm.start)
                 warm.used()
             else:
                 warm.stop()

@@ -275,9 +275,9 @@ def _run_job(cfg: DictConfig, hydra_cfg: Any) -> list[Outcome]:
         _write_json(pid_path(sweep_dir, job), {"pid": os.getpid(), "host": socket.gethostname()})
         spare_the_exit()
     quiet_console()
-    from uamdac.sweep.warm import warmed
+    from uamdac.sweep.warm import forked
 
-    how = ", a worker started early (uamdac.sweep.warm)" if warmed() else ""
+    how = ", forked from the warm server (uamdac.sweep.warm)" if forked() else ""
     log.info("job %d in process %d%s", job, os.getpid(), how)  # the job's log, not the console
     queued = json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]
     runs: list[Run] = [(int(n), list(o)) for n, o, _ in queued]

@@ -1,40 +1,46 @@
-"""A sweep's workers, started while Hydra still loads and composes the sweep.
+"""A sweep's workers, forked from a server that loaded the run stack while Hydra composed.
 
 A sweep's parent spends about a second importing Hydra, composing the config (twice: once to
-learn the mode) and setting the sweep up before its launcher starts a worker; each worker then
-spends about a second starting Python and importing Hydra and uamdac's run stack before its
-first run. On the default launcher (``hydra/launcher=two_cores``: Hydra's joblib launcher)
-the two can overlap: :func:`start` calls ``joblib.Parallel`` with the arguments that launcher
-will give it, so joblib's reusable loky executor is the one the launcher will be handed, and
-has each worker import the run stack (:func:`warm_up`). It does not wait: the ``Parallel``
-call returns a generator once the warm-ups are handed out. When Hydra's launcher then calls
-``joblib.Parallel`` with the same arguments, joblib gives it those workers, already warm.
+learn the mode) and setting the sweep up before its launcher starts a worker. Each worker
+Hydra's joblib launcher starts (joblib's loky executor) is a fresh Python, which then spends
+about a second importing Hydra and uamdac's run stack before its first run; on two cores the
+two workers' imports and the parent's composing take turns. On the default launcher
+(``hydra/launcher=two_cores``: Hydra's joblib launcher) :func:`start` instead starts
+multiprocessing's *fork server* the moment the command starts, with the run stack
+(:data:`PRELOAD`) to import once, and sets loky's start method to ``forkserver``: when the
+launcher's ``joblib.Parallel`` asks loky for workers, each is a fork of that server, its
+imports done and shared with its sibling, and it is at its first job in milliseconds. The
+server starts without being waited for; it imports while the parent composes.
 
-Only the command line starts them (``python -m uamdac`` before it imports Hydra, the
-``uamdac`` script in :func:`uamdac.__main__.entry`), and only for a multirun on the default
-launcher into a new folder: a command line that names a launcher or any of its settings
-(``hydra/launcher=…``, ``hydra.launcher.…``), another config (``-cn``, ``-cp``, ``-cd``), asks
-Hydra for help or information, or resumes a sweep folder (whose runs may all be complete)
-gets none, and ``UAMDAC_WARM=0`` turns it off. Should Hydra's launcher give joblib other
-arguments after all, joblib replaces the executor, as it would for any other ``Parallel``
-call: the warm-up was wasted, the sweep is unchanged. Workers no launcher took (nothing left
-to run, bad input, Ctrl-C before the launch) are ended at once (:func:`stop`).
+The server's environment is the one joblib gives each loky worker (the thread pools of
+OpenMP, BLAS and their kin limited to the cores per worker, unless the environment sets them),
+since a forked worker takes the server's. The workers run the jobs exactly as loky's own
+would (the same executor, the same pickled calls); a worker knows it was forked from this
+server (:func:`forked`), and its job's log says so.
+
+Only the command line starts it (``python -m uamdac`` before it imports Hydra, the ``uamdac``
+script in :func:`uamdac.__main__.entry`), and only for a multirun on the default launcher into
+a new folder, where the platform forks: a command line that names a launcher or any of its
+settings (``hydra/launcher=…``, ``hydra.launcher.…``), another config (``-cn``, ``-cp``,
+``-cd``), asks Hydra for help or information, or resumes a sweep folder (whose runs may all be
+complete) gets none, and ``UAMDAC_WARM=0`` turns it off. A server no launch used (nothing left
+to run, bad input, Ctrl-C before the launch) is ended at once (:func:`stop`); one that served
+ends with the parent, as multiprocessing's server always does.
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
-import importlib
 import os
-import warnings
-from collections.abc import Sequence
+import signal
+from collections.abc import Iterator, Sequence
 from pathlib import Path
-from typing import Any
 
 from uamdac.sweep import STATE
 
 RUN_STACK = (
+    "uamdac.__main__",
     "uamdac.sweep.job",
     "uamdac.app",
     "uamdac.api",
@@ -44,7 +50,25 @@ RUN_STACK = (
     "uamdac.demand.replica",
     "pyarrow.parquet",
 )
-"""What a sweep's run imports (its first run would import it otherwise)."""
+"""What a sweep's job and run import (its first run would import it otherwise)."""
+PRELOAD = (
+    "uamdac.sweep.warm",  # first: the server ignores Ctrl-C while it imports the rest
+    *RUN_STACK,
+    "hydra_plugins.hydra_joblib_launcher._core",
+    "joblib.externals.loky.process_executor",
+)
+"""What the fork server imports for its workers: this module, the run stack, and what a worker
+needs to take a job from the launcher (loky's worker loop, the launcher's job function)."""
+THREAD_LIMITS = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS",
+                 "BLIS_NUM_THREADS", "VECLIB_MAXIMUM_THREADS", "NUMBA_NUM_THREADS",
+                 "NUMEXPR_NUM_THREADS")  # fmt: skip
+"""The thread-pool limits joblib's loky backend sets in each worker's environment."""
+TBB_IPC = "ENABLE_IPC"
+"""TBB's inter-process coordination, which joblib turns on in each worker's environment."""
+SERVER = "UAMDAC_WARM_SERVER"
+"""Set in the fork server's environment (the parent's process id), so in its workers'."""
+IMPORTING = "UAMDAC_WARM_IMPORTING"
+"""Set for the fork server alone: importing this module first, it ignores Ctrl-C."""
 LAUNCHER = Path(__file__).resolve().parents[1] / "conf" / "hydra" / "launcher" / "two_cores.yaml"
 """The default launcher's settings (``n_jobs``) on top of Hydra's joblib launcher's."""
 NOT_WARMED = ("hydra/launcher", "hydra.launcher.", "+hydra.launcher.", "++hydra.launcher.")
@@ -53,22 +77,20 @@ OTHER_MODES = ("-cn", "--config-name", "-cp", "--config-path", "-cd", "--config-
                "-h", "--hydra-help", "--info", "-i", "--cfg", "-c", "-sc",
                "--shell-completion", "--experimental-rerun")  # fmt: skip
 
-_warming: list[Any] = []
+_started: list[int] = []
 _used: list[bool] = []
-_warmed: list[int] = []
+
+if os.environ.pop(IMPORTING, None) == "1":
+    # the fork server, about to import the run stack: a Ctrl-C (sent to the whole process
+    # group) ends the sweep's parent, which ends this server; it never prints a traceback of
+    # an import cut short. Its workers keep this disposition; a job handles Ctrl-C itself
+    # (uamdac.sweep.job.run_job) and the parent stops idle workers.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def warm_up() -> int:
-    """In a worker: import the run stack; the worker's process id."""
-    for name in RUN_STACK:
-        importlib.import_module(name)
-    _warmed.append(os.getpid())
-    return os.getpid()
-
-
-def warmed() -> bool:
-    """Whether this process is a worker that :func:`warm_up` warmed."""
-    return bool(_warmed)
+def forked() -> bool:
+    """Whether this process is a worker forked from :func:`start`'s server (or the server)."""
+    return SERVER in os.environ
 
 
 def resumed(argv: Sequence[str]) -> bool:
@@ -95,60 +117,106 @@ def wanted(argv: Sequence[str]) -> bool:
     )
 
 
-def launcher_arguments() -> dict[str, Any]:
-    """The arguments Hydra's joblib launcher gives ``joblib.Parallel`` on the default launcher
-    (its config's defaults, ``two_cores.yaml``'s ``n_jobs``, the backend it hard-codes)."""
-    from dataclasses import asdict
+def workers() -> int | None:
+    """The default launcher's ``n_jobs`` (``two_cores.yaml``; a test keeps it the composed
+    ``hydra.launcher.n_jobs``), read without Hydra, which is not imported yet."""
+    import yaml
 
-    from hydra_plugins.hydra_joblib_launcher.config import JobLibLauncherConf
-    from omegaconf import OmegaConf
+    try:
+        n_jobs = (yaml.safe_load(LAUNCHER.read_text(encoding="utf-8")) or {}).get("n_jobs")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return n_jobs if isinstance(n_jobs, int) and not isinstance(n_jobs, bool) else None
 
-    arguments = asdict(JobLibLauncherConf())
-    arguments.pop("_target_")
-    own = OmegaConf.to_container(OmegaConf.load(LAUNCHER))
-    assert isinstance(own, dict)
-    arguments.update({k: v for k, v in own.items() if k in arguments})
-    arguments["backend"] = "loky"
-    return arguments
+
+def cores() -> int:
+    """The cores this process may use."""
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def worker_environment(workers: int) -> dict[str, str]:
+    """The environment joblib's loky backend gives each of ``workers`` workers: every limit of
+    :data:`THREAD_LIMITS` at the cores per worker, unless this environment sets it (a test
+    keeps it joblib's own), read before joblib is imported."""
+    threads = str(max(cores() // workers, 1))
+    env = {var: os.environ.get(var, threads) for var in THREAD_LIMITS}
+    if TBB_IPC not in os.environ:
+        env[TBB_IPC] = "1"
+    return env
+
+
+@contextlib.contextmanager
+def environment(extra: dict[str, str]) -> Iterator[None]:
+    """``os.environ`` with ``extra`` while the block runs (a process started in it inherits
+    them), as it was afterwards."""
+    saved = {key: os.environ.get(key) for key in extra}
+    os.environ.update(extra)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def start(argv: Sequence[str]) -> bool:
-    """Start the default launcher's workers and their warm-up, without waiting for either,
-    when ``argv`` (the command line as typed) is a multirun on that launcher; whether they
-    were started."""
-    if _warming or not wanted(argv):
+    """Start the fork server of the default launcher's workers, without waiting for it, when
+    ``argv`` (the command line as typed) is a multirun on that launcher; whether it was."""
+    if _started or not wanted(argv):
         return False
+    n_jobs = workers()
+    if n_jobs is None or n_jobs < 2:
+        return False
+    import multiprocessing
+    from multiprocessing import forkserver
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        return False
+    multiprocessing.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
+    # the tracker of the workers' semaphores starts here too: quiet about those a Ctrl-C left
+    # (uamdac.__main__.prepare sets the same filter for what starts later)
+    warnings = os.environ.get("PYTHONWARNINGS")
+    quiet = "ignore:resource_tracker:UserWarning"
+    extra = {**worker_environment(n_jobs), SERVER: str(os.getpid()), IMPORTING: "1",
+             "PYTHONWARNINGS": f"{warnings},{quiet}" if warnings else quiet}  # fmt: skip
     try:
-        arguments = launcher_arguments()
-        from joblib import Parallel, delayed
-    except Exception:  # the launcher's plugin or its config is not there: no warm-up
+        with environment(extra):
+            forkserver.ensure_running()  # spawns the server; it imports PRELOAD on its own
+        from joblib.externals.loky.backend.context import set_start_method
+
+        set_start_method("forkserver", force=True)
+    except Exception:  # no server (or loky cannot use it): the launcher starts its own workers
+        _started.append(os.getpid())
+        stop()
         return False
-    workers = arguments.get("n_jobs")
-    if not isinstance(workers, int) or isinstance(workers, bool) or workers < 2:
-        return False
-    # a generator: Parallel returns once the warm-ups are handed to the workers
-    _warming.append(Parallel(**arguments, return_as="generator_unordered")(
-        delayed(warm_up)() for _ in range(workers)))  # fmt: skip
-    atexit.register(stop)  # an exit before the launch (a Ctrl-C while Hydra loads) ends them too
+    _started.append(os.getpid())
+    atexit.register(stop)  # an exit before the launch (a Ctrl-C while Hydra loads) ends it too
     return True
 
 
 def used() -> None:
-    """The launcher is about to run the sweep's jobs (on these workers, when its arguments are
-    the warm-up's)."""
+    """The launcher is about to run the sweep's jobs (on workers the server forks)."""
     _used.append(True)
 
 
+def server_pid() -> int | None:
+    """The fork server's process id (multiprocessing keeps it on its server object)."""
+    from multiprocessing import forkserver
+
+    pid = getattr(getattr(forkserver, "_forkserver", None), "_forkserver_pid", None)
+    return pid if isinstance(pid, int) else None
+
+
 def stop() -> None:
-    """End the warm-up: a launcher that ran the jobs has had the workers, whose warm-ups ended
-    long ago (their results are collected); workers no launcher used (nothing to run, bad
-    input, Ctrl-C before the launch) are ended at once rather than waited for."""
-    while _warming:
-        results = _warming.pop()
-        with warnings.catch_warnings(), contextlib.suppress(BaseException):
-            warnings.simplefilter("ignore")  # joblib's note that the warm-ups were not used
-            if _used:
-                for _ in results:
-                    pass
-            else:
-                results.close()  # joblib ends the workers of an abandoned generator
+    """A server no launch used (nothing to run, bad input, Ctrl-C before the launch) is ended
+    at once rather than left to finish its imports; one that served ends with this process."""
+    if not _started or _used or _started[0] != os.getpid():
+        return
+    _started.clear()
+    pid = server_pid()
+    if pid is not None:
+        with contextlib.suppress(OSError):
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
