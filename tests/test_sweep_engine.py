@@ -298,7 +298,7 @@ def test_figures_drawn_on_two_processes_are_all_written_and_a_failed_share_is_re
 
     parent = os.getpid()
 
-    def figure(name, fail_in_copy=False, hang_in_copy=False):
+    def figure(name, fail_in_copy=False, hang_in_copy=False, seconds=0.0):
         path = tmp_path / name
 
         def draw():
@@ -306,14 +306,20 @@ def test_figures_drawn_on_two_processes_are_all_written_and_a_failed_share_is_re
                 raise RuntimeError("only the forked copy fails")
             if os.getpid() != parent and hang_in_copy:
                 time.sleep(60)
+            time.sleep(seconds)
             path.write_text(f"{name} by {'parent' if os.getpid() == parent else 'copy'}")
 
         return Drawing(path, 1.0, draw)
 
     names = [f"f{k}.txt" for k in range(5)]
     assert draw_all([figure(n) for n in names], workers=2) == [tmp_path / n for n in names]
-    by = {n: (tmp_path / n).read_text().split(" by ")[1] for n in names}
-    assert sorted(by.values()) == ["copy", "copy", "parent", "parent", "parent"]  # cost 3 : 2
+    assert all((tmp_path / n).read_text().startswith(f"{n} by ") for n in names)
+    # the two take the figures one at a time from one queue: figures that each take a while
+    # are shared out, whichever process is free taking the next
+    slow = [figure(n, seconds=0.5) for n in names[:4]]
+    assert draw_all(slow, workers=2) == [tmp_path / n for n in names[:4]]
+    by = [(tmp_path / n).read_text().split(" by ")[1] for n in names[:4]]
+    assert 1 <= by.count("copy") <= 3 and 1 <= by.count("parent") <= 3, by
     # the copy's share failed (or hung past the timeout): this process draws it again
     for broken in ({"fail_in_copy": True}, {"hang_in_copy": True}):
         for n in names:

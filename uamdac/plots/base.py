@@ -62,49 +62,79 @@ def processes() -> int:
     return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
 
 
+QUEUED = 2048
+"""At most this many figures are shared between two processes (their queue fits a pipe)."""
+
+
+def _claim(queue: int) -> int | None:
+    """The next figure's index from the queue (two bytes each), ``None`` once it is empty."""
+    taken = os.read(queue, 2)
+    return int.from_bytes(taken, "big") if len(taken) == 2 else None
+
+
+def _reported(done: int) -> set[int]:
+    """The indices the copy wrote to its pipe (it has ended: the pipe ends)."""
+    body = b""
+    while chunk := os.read(done, 1 << 16):
+        body += chunk
+    return {int.from_bytes(body[k : k + 2], "big") for k in range(0, len(body) - 1, 2)}
+
+
 def draw_all(drawings: Sequence[Drawing], workers: int = 1, timeout: float = 300.0) -> list[Path]:
     """Draw every figure; with ``workers`` >= 2, where the platform forks, a forked copy of this
-    process (its tables already in memory: nothing to pickle or import) draws about half the
-    cost while this process draws the rest. The copy's figures are written before this returns;
-    a copy that fails, or has not finished after ``timeout`` seconds, leaves its figures to this
-    process, so any error is raised here, once."""
-    if workers < 2 or len(drawings) < 2 or not hasattr(os, "fork"):
+    process (its tables already in memory: nothing to pickle or import) and this process take
+    the figures one at a time from one queue, the costliest first, so whichever is free draws
+    the next one and neither waits while the other finishes a share guessed beforehand (what a
+    figure costs depends on the machine and on which process draws it). The copy reports each
+    figure it has written; one that fails, or has not finished ``timeout`` seconds after this
+    process drew its last, leaves the figures it did not report to this process, so any error
+    is raised here, once."""
+    if workers < 2 or not 2 <= len(drawings) <= QUEUED or not hasattr(os, "fork"):
         for drawing in drawings:
             drawing.draw()
         return [d.path for d in drawings]
-    mine: list[Drawing] = []
-    theirs: list[Drawing] = []
-    for drawing in sorted(drawings, key=lambda d: -d.cost):  # largest first, to the lighter side
-        side = mine if sum(d.cost for d in mine) <= sum(d.cost for d in theirs) else theirs
-        side.append(drawing)
+    order = sorted(range(len(drawings)), key=lambda k: -drawings[k].cost)
+    queue, queued = os.pipe()
+    os.write(queued, b"".join(k.to_bytes(2, "big") for k in order))
+    os.close(queued)  # both processes read it to the end, and then it is empty
+    done, report = os.pipe()
     with warnings.catch_warnings():  # Python >= 3.12 warns of a fork beside other threads
         warnings.simplefilter("ignore", DeprecationWarning)
         pid = os.fork()
-    if pid == 0:  # the copy: draw its share, then leave at once (none of the parent's exit hooks)
+    if pid == 0:  # the copy: draw what it takes, then leave at once (no parent's exit hooks)
         code = 1
         try:
-            for drawing in theirs:
-                drawing.draw()
+            os.close(done)
+            while (k := _claim(queue)) is not None:
+                drawings[k].draw()
+                os.write(report, k.to_bytes(2, "big"))
             code = 0
         finally:
             os._exit(code)
+    os.close(report)
+    mine: set[int] = set()
     try:
-        for drawing in mine:
-            drawing.draw()
+        while (k := _claim(queue)) is not None:
+            drawings[k].draw()
+            mine.add(k)
         deadline = time.monotonic() + timeout
         while (ended := os.waitpid(pid, os.WNOHANG))[0] == 0 and time.monotonic() < deadline:
             time.sleep(0.005)
+        if ended[0] == 0:  # still drawing after the timeout: stop it
+            os.kill(pid, signal.SIGKILL)
+            ended = os.waitpid(pid, 0)
+        theirs = _reported(done)
     except BaseException:  # an error or Ctrl-C here: the copy stops too, and is reaped
         with contextlib.suppress(ChildProcessError, ProcessLookupError):
             os.kill(pid, signal.SIGKILL)
             os.waitpid(pid, 0)
         raise
-    if ended[0] == 0:  # still drawing after the timeout: stop it
-        os.kill(pid, signal.SIGKILL)
-        ended = os.waitpid(pid, 0)
-    if os.waitstatus_to_exitcode(ended[1]) != 0:
-        for drawing in theirs:
-            drawing.draw()
+    finally:
+        os.close(queue)
+        os.close(done)
+    for k in order:  # what the copy did not report: it failed, or was stopped, drawing it
+        if k not in mine and k not in theirs:
+            drawings[k].draw()
     return [d.path for d in drawings]
 
 

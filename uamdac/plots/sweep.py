@@ -384,8 +384,8 @@ def write_sweep_figures(
         )
     lines = outdir / "sweep_lines.png"
     title = f"{who}, sweep over {over}{filters}{mean}{shown}"
-    # costs as measured on the card sweep: the four-panel lines take about three heatmaps
-    # (0.6 s against 0.19 s), so on two processes they are drawn beside the four heatmaps
+    # the costs order the two drawing processes' queue (draw_all): the four-panel lines, about
+    # three heatmaps on the card sweep (0.6 s against 0.19 s), are taken first
     drawings = [Drawing(lines, 3.2, lambda: sweep_lines(frame, x, y, metrics, title, lines))]
     if y and y != "policy" and frame[y].nunique() > 1:
         for metric in metrics:
