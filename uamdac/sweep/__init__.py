@@ -10,7 +10,7 @@ One job per module:
 * :mod:`~uamdac.sweep.folders` — a sweep folder claimed by one sweep at a time;
 * :mod:`~uamdac.sweep.records` — each run's ``run.json``, what makes a run complete;
 * :mod:`~uamdac.demand.shared` — demand shared by the runs that have the same demand keys;
-* :mod:`~uamdac.sweep.warm` — the default launcher's workers, started while Hydra composes;
+* :mod:`~uamdac.sweep.warm` — the fork server the default launcher's workers are forked from;
 * :mod:`~uamdac.sweep.job` — one launched job: its runs, one after another, in process;
 * :mod:`~uamdac.sweep.progress` — done/total with an ETA, on a terminal or as plain lines;
 * :mod:`~uamdac.sweep.gather` — ``results.parquet``, the replication ``summary.parquet`` and
