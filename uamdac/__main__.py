@@ -118,11 +118,9 @@ def prepare(argv: list[str]) -> list[str]:
     argv = [FLAGS.get(a, a) for a in argv]
     if not any(a in ("-m", "--multirun") or a.startswith("sweep=") for a in argv):
         return argv
-    # Ctrl-C stops the joblib workers mid-run; the semaphores they held are cleaned up by
-    # multiprocessing's tracker, which would warn about them on the sweep's console
-    warnings = os.environ.get("PYTHONWARNINGS")
-    quiet_tracker = "ignore:resource_tracker:UserWarning"
-    os.environ["PYTHONWARNINGS"] = f"{warnings},{quiet_tracker}" if warnings else quiet_tracker
+    from uamdac.sweep.warm import quiet_tracker
+
+    os.environ["PYTHONWARNINGS"] = quiet_tracker()  # for the processes the sweep starts
     from hydra.core.override_parser.overrides_parser import OverridesParser
 
     from uamdac.sweep.grid import defer_range

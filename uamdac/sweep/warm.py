@@ -145,6 +145,15 @@ def worker_environment(workers: int) -> dict[str, str]:
     return env
 
 
+def quiet_tracker() -> str:
+    """``PYTHONWARNINGS`` with multiprocessing's resource tracker quiet: a Ctrl-C stops the
+    workers mid-run, and the tracker would warn on the sweep's console of the semaphores they
+    held, which it cleans up."""
+    warnings = os.environ.get("PYTHONWARNINGS")
+    quiet = "ignore:resource_tracker:UserWarning"
+    return f"{warnings},{quiet}" if warnings else quiet
+
+
 @contextlib.contextmanager
 def environment(extra: dict[str, str]) -> Iterator[None]:
     """``os.environ`` with ``extra`` while the block runs (a process started in it inherits
@@ -175,12 +184,10 @@ def start(argv: Sequence[str]) -> bool:
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
     multiprocessing.get_context("forkserver").set_forkserver_preload(list(PRELOAD))
-    # the tracker of the workers' semaphores starts here too: quiet about those a Ctrl-C left
-    # (uamdac.__main__.prepare sets the same filter for what starts later)
-    warnings = os.environ.get("PYTHONWARNINGS")
-    quiet = "ignore:resource_tracker:UserWarning"
+    # the tracker of the workers' semaphores starts here too (uamdac.__main__.prepare sets the
+    # same filter for what starts later)
     extra = {**worker_environment(n_jobs), SERVER: str(os.getpid()), IMPORTING: "1",
-             "PYTHONWARNINGS": f"{warnings},{quiet}" if warnings else quiet}  # fmt: skip
+             "PYTHONWARNINGS": quiet_tracker()}  # fmt: skip
     try:
         with environment(extra):
             forkserver.ensure_running()  # spawns the server; it imports PRELOAD on its own
