@@ -380,3 +380,30 @@ def test_a_runs_columns_added_in_one_step_are_assigns_own():
     assert list(ours.dtypes.astype(str)) == list(theirs.dtypes.astype(str))
     clash = with_columns(frame, {"served": 0, "run": 1})  # a metric's own name: assign's answer
     pd.testing.assert_frame_equal(clash, frame.assign(served=0, run=1))
+
+
+def test_runs_stacked_in_two_steps_are_the_one_step_table():
+    from uamdac.sweep.gather import stacked, typed_concat, with_columns
+
+    def run(num: int, served: list[float], lanes: object, seconds: float | None) -> tuple:
+        policy = pd.Categorical(["a", "b"][: len(served)], categories=["a", "b"])
+        frame = pd.DataFrame({"policy": policy,
+                              "served": served, "gap": [1, 2][: len(served)]})  # fmt: skip
+        if num == 1:  # a metric missing in one run: its integers get a gap
+            frame["gap"] = np.nan
+        values = {"swept.corridor.lanes": lanes, "run": num, "run_dir": str(num),
+                  "config_hash": f"h{num}", "run_seconds": seconds, "error": None}  # fmt: skip
+        return frame, values
+
+    pieces = [run(0, [1.0, 2.0], 2, 0.5), run(1, [3.0, 4.0], 4, 0.25), run(2, [5.0], 6, 1.0)]
+    ours = stacked(pieces)
+    theirs = typed_concat([with_columns(*p) for p in pieces])
+    pd.testing.assert_frame_equal(ours, theirs)
+    assert list(ours.dtypes.astype(str)) == list(theirs.dtypes.astype(str))
+    assert ours["gap"].dtype == "Int64" and ours["policy"].dtype == "category"
+    # where each run's column would take its own dtype, the long way is left to the caller
+    assert stacked([*pieces[:2], run(2, [5.0], 6.5, 1.0)]) is None  # 2, 4, then a float
+    assert stacked([*pieces[:2], run(2, [5.0], 6, None)]) is None  # a run without seconds
+    assert stacked([(pieces[0][0], {"served": 1})]) is None  # a value named like a metric
+    assert stacked([pieces[0], (pieces[1][0].drop(columns="gap"), pieces[1][1])]) is None
+    assert stacked([]) is None

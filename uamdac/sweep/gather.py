@@ -33,12 +33,31 @@ NOT_SUMMARISED = ("run", "run_seconds", "lanes", "capacity", "tau", "solver_obje
 def typed_concat(frames: list[pd.DataFrame]) -> pd.DataFrame:
     """``pd.concat`` that keeps integer columns integer where failed rows leave gaps
     (nullable ``Int64`` instead of float)."""
-    out = pd.concat(frames, ignore_index=True)
+    return with_int_gaps(pd.concat(frames, ignore_index=True), frames)
+
+
+def with_int_gaps(out: pd.DataFrame, frames: Sequence[pd.DataFrame]) -> pd.DataFrame:
+    """``out`` (``frames`` stacked) with every column that is integer in each of ``frames``
+    that has a value, and has a gap in ``out``, as nullable ``Int64`` instead of float."""
     for column in out.columns[out.isna().any().to_numpy()]:  # only a gap can need the fix
-        kinds = {f[column].dtype.kind for f in frames if column in f and f[column].notna().any()}
-        if kinds == {"i"} and out[column].isna().any():
+        if _integer_where_set(column, frames):
             out[column] = out[column].astype("Int64")
     return out
+
+
+def _integer_where_set(column: str, frames: Sequence[pd.DataFrame]) -> bool:
+    """Whether ``column`` is integer in every frame where it holds a value, and in one at
+    least (an integer column has no missing value: a row is a value)."""
+    seen = False
+    for frame in frames:
+        if column not in frame:
+            continue
+        values = frame[column]
+        if values.dtype.kind == "i":
+            seen = seen or len(values) > 0
+        elif values.notna().any():
+            return False
+    return seen
 
 
 def override_columns(overrides: Sequence[str]) -> dict[str, Any]:
@@ -75,12 +94,37 @@ def with_columns(frame: pd.DataFrame, values: dict[str, Any]) -> pd.DataFrame:
     return pd.concat([frame, extra], axis=1)
 
 
+def stacked(pieces: Sequence[tuple[pd.DataFrame, dict[str, Any]]]) -> pd.DataFrame | None:
+    """What :func:`typed_concat` gives of every piece's ``with_columns(frame, values)``, in two
+    steps rather than one per piece: the frames stacked, then each value's column built once
+    (the card sweep's 40 runs: 0.03 s against 0.12 s). ``None`` where that need not be the same
+    table: the frames' columns differ, a frame is empty, a value is named like a column, or a
+    key's values differ in type from piece to piece (each piece's column would take a dtype of
+    its own)."""
+    if not pieces:
+        return None
+    columns, keys = list(pieces[0][0].columns), list(pieces[0][1])
+    types = {k: type(v) for k, v in pieces[0][1].items()}
+    if set(columns) & set(keys):
+        return None
+    for frame, values in pieces:
+        if frame.empty or list(frame.columns) != columns or list(values) != keys:
+            return None
+        if any(type(v) is not types[k] for k, v in values.items()):
+            return None
+    frames = [frame for frame, _ in pieces]
+    out = pd.concat(frames, ignore_index=True)
+    extra = pd.DataFrame({k: [values[k] for frame, values in pieces for _ in range(len(frame))]
+                          for k in keys}, index=out.index)  # fmt: skip
+    return with_int_gaps(pd.concat([out, extra], axis=1), frames)
+
+
 def gather(sweep_dir: Path, runs: Sequence[Run], names: dict[int, str],
            outcomes: dict[int, Outcome], swept: Sequence[str]) -> pd.DataFrame:  # fmt: skip
     """One table of every run of the grid: each complete run's metrics rows (as its job
     returned them, else read from its folder ``names[run]``), or one ``status=failed`` row with
     its error and config values; every run's rows carry its swept values (:data:`SWEPT`)."""
-    frames = []
+    parts: list[tuple[pd.DataFrame, dict[str, Any]] | pd.DataFrame] = []  # one per run, in order
     sweeps = set(swept)
     for num, overrides in runs:
         values = {f"{SWEPT}{k}": v for k, v in override_columns(overrides).items() if k in sweeps}
@@ -99,15 +143,19 @@ def gather(sweep_dir: Path, runs: Sequence[Run], names: dict[int, str],
                 metrics = outcome.metrics if outcome else None
                 if metrics is None:  # a run skipped as complete, or from a file-based launcher
                     metrics = pd.read_parquet(outdir / "metrics.parquet")
-                frames.append(with_columns(metrics, {**values, **run, "error": None}))
+                parts.append((metrics, {**values, **run, "error": None}))  # stacked below
                 continue
             except Exception as exc:  # a file changed after its digest was taken
                 error = f"metrics.parquet unreadable ({type(exc).__name__}); run it again"
         config = record.get("config") or override_columns(overrides)
         error = error or "the run left no record (its job ended before it)"
-        frames.append(pd.DataFrame([{**config, **values, **run, "status": "failed",
-                                     "error": error}]))  # fmt: skip
-    results = typed_concat(frames).sort_values("run", kind="stable").reset_index(drop=True)
+        parts.append(pd.DataFrame([{**config, **values, **run, "status": "failed",
+                                    "error": error}]))  # fmt: skip
+    finished = [part for part in parts if isinstance(part, tuple)]
+    every = stacked(finished) if len(finished) == len(parts) else None
+    if every is None:  # a failed run's row among them, or runs of different columns
+        every = typed_concat([with_columns(*p) if isinstance(p, tuple) else p for p in parts])
+    results = every.sort_values("run", kind="stable").reset_index(drop=True)
     ordered = ["run", *[c for c in results.columns if c not in RUN_COLUMNS], *RUN_COLUMNS[1:]]
     results = results[ordered]
     results.attrs["swept"] = [k for k in swept if f"{SWEPT}{k}" in results or k in results]
