@@ -251,3 +251,40 @@ def test_a_sweep_worker_freezes_at_exit_once():
     done = subprocess.run([sys.executable, "-c", program], capture_output=True, text=True,
                           cwd=ROOT, timeout=60, check=True)  # fmt: skip
     assert done.stdout.split() == ["1", "True"]
+
+
+def test_the_console_sends_what_a_closed_pipe_cannot_take_to_devnull():
+    import io
+    import os
+
+    from uamdac.__main__ import Console
+
+    read, write = os.pipe()
+    stream = io.TextIOWrapper(io.FileIO(write, "w"), line_buffering=True)
+    console = Console(stream)
+    console.write("first line\n")
+    assert os.read(read, 100) == b"first line\n" and not console.reader_gone
+    os.close(read)  # the reader stops (| head -1)
+    print("second line", file=console, flush=True)  # no BrokenPipeError
+    console.write("and more\n")
+    console.flush()
+    assert console.reader_gone and os.path.samefile(f"/proc/self/fd/{write}", os.devnull)
+    assert console.isatty() is False and console.fileno() == write  # the rest: the stream's own
+    stream.close()
+
+
+@pytest.mark.slow
+def test_a_sweep_piped_into_a_reader_that_stops_early_still_finishes(tmp_path):
+    """``uamdac -m … | head -1``: the sweep's later lines find the pipe closed; it writes its
+    results and figures all the same and exits 0, with no traceback."""
+    sweep = tmp_path / "piped"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "uamdac", "-m", "corridor.lanes=2,4", "policy.names=[dynamic]",
+         f"hydra.sweep.dir={sweep}"], cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+    )  # fmt: skip
+    assert proc.stdout.readline().startswith(b"[sweep] 2 runs")
+    proc.stdout.close()  # the reader is gone before the progress lines and the last ones
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=300) == 0, err
+    assert "Traceback" not in err and "Broken pipe" not in err, err
+    assert (sweep / "results.parquet").is_file() and (sweep / "sweep_lines.png").is_file()

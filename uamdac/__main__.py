@@ -6,6 +6,7 @@ import gc
 import os
 import sys
 from pathlib import Path
+from typing import Any, TextIO
 
 if __name__ == "__main__":  # the sweep workers' fork server starts first (uamdac.sweep.warm)
     from uamdac.sweep import warm
@@ -194,6 +195,43 @@ def answer(typed: list[str], seen: list[int]) -> None:
         sys.exit(2)
 
 
+class Console:
+    """The command's standard output, which a reader that stops early (``uamdac -m … | head
+    -1``) does not stop: the first write that finds the pipe closed sends the rest to
+    ``os.devnull``, and the run or sweep goes on to write its files and exits as it would
+    have (no ``BrokenPipeError`` from the progress line, a log line or the summary). The rest
+    is the stream's own."""
+
+    def __init__(self, stream: TextIO) -> None:
+        self._stream = stream
+        self.reader_gone = False
+
+    def write(self, text: str) -> int:
+        try:
+            return self._stream.write(text)
+        except BrokenPipeError:
+            self._gone()
+            return len(text)
+
+    def flush(self) -> None:
+        try:
+            self._stream.flush()
+        except BrokenPipeError:
+            self._gone()
+            self._stream.flush()  # what it held, into os.devnull
+
+    def _gone(self) -> None:
+        self.reader_gone = True
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        try:
+            os.dup2(devnull, self._stream.fileno())
+        finally:
+            os.close(devnull)
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._stream, name)
+
+
 def entry() -> None:
     """The ``uamdac`` command and ``python -m uamdac``: :func:`cli`, with the exit spared the
     interpreter's last garbage collections. At exit every object still alive is frozen
@@ -201,6 +239,8 @@ def entry() -> None:
     walking every object pandas, matplotlib and Hydra left (0.4 s of a sweep's exit, 0.06 s
     with it); exit codes, exit hooks and profilers are as usual."""
     atexit.register(gc.freeze)
+    if not isinstance(sys.stdout, Console) and sys.stdout is not None:
+        sys.stdout = Console(sys.stdout)  # a pipe's reader may stop early (| head)
     from uamdac.sweep import warm
 
     typed = sys.argv[1:]
