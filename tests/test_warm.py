@@ -6,8 +6,10 @@ from __future__ import annotations
 
 import glob
 import os
+import signal
 import subprocess
 import sys
+import time
 import uuid
 
 import pytest
@@ -144,3 +146,43 @@ def test_the_launcher_runs_the_jobs_on_workers_the_server_forked_and_none_is_lef
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1, bad.stderr
     assert "corridor.lanes" in bad.stderr
     assert marked(mark) == []
+
+
+def children_of(pid: int) -> list[str]:
+    """The command lines of the processes whose parent is ``pid``."""
+    found = []
+    for path in glob.glob("/proc/[0-9]*/stat"):
+        try:
+            with open(path) as stream:
+                ppid = int(stream.read().rsplit(")", 1)[1].split()[1])
+            if ppid == pid:
+                with open(path.replace("stat", "cmdline"), "rb") as stream:
+                    found.append(stream.read().replace(b"\0", b" ").decode())
+        except (OSError, ValueError, IndexError):
+            continue
+    return found
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads /proc")
+def test_a_ctrl_c_while_the_command_imports_is_one_line_and_leaves_nothing(tmp_path):
+    """The terminal sends Ctrl-C to the whole group: the parent still importing Hydra, the fork
+    server starting up. Each printed the traceback of its import cut short."""
+    mark = uuid.uuid4().hex
+    proc = subprocess.Popen([sys.executable, "-m", "uamdac", *SMALL,
+                             f"hydra.sweep.dir={tmp_path / 'cut'}"], cwd=ROOT,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+                            env={**os.environ, "UAMDAC_MARK": mark})  # fmt: skip
+    deadline = time.monotonic() + 60
+    while not any("multiprocessing.forkserver" in c for c in children_of(proc.pid)):
+        assert proc.poll() is None and time.monotonic() < deadline, "no fork server started"
+        time.sleep(0.002)
+    os.killpg(proc.pid, signal.SIGINT)  # the server has just started: the parent imports
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    lines = err.decode().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("uamdac: interrupted"), err.decode()
+    deadline = time.monotonic() + 10
+    while marked(mark) and time.monotonic() < deadline:  # the server is ended, not left
+        time.sleep(0.05)
+    assert marked(mark) == []
+    assert not (tmp_path / "cut" / "results.parquet").exists()

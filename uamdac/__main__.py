@@ -4,14 +4,18 @@
 import atexit
 import gc
 import os
+import signal
 import sys
 from pathlib import Path
 from typing import Any, TextIO
 
-if __name__ == "__main__":  # the sweep workers' fork server starts first (uamdac.sweep.warm)
+if __name__ == "__main__":  # the command: a Ctrl-C while it imports is one line and exit 130
+    from uamdac import interrupts
+
+    signal.signal(signal.SIGINT, interrupts.while_starting)
     from uamdac.sweep import warm
 
-    warm.start(sys.argv[1:])
+    warm.start(sys.argv[1:])  # the sweep workers' fork server starts first (uamdac.sweep.warm)
 
 import hydra
 from hydra.core.hydra_config import HydraConfig
@@ -246,8 +250,14 @@ def entry() -> None:
     typed = sys.argv[1:]
     if option_error(typed) is None and mode_error(typed) is None:
         warm.start(typed)  # a server forks a sweep's workers, its imports done (uamdac.sweep.warm)
+    if signal.getsignal(signal.SIGINT) is interrupts.while_starting:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # the imports are done
     try:
         cli()
+    except KeyboardInterrupt:  # before cli's own handling of it (uamdac.interrupts.noting)
+        interrupts.ignore_more()
+        print("uamdac: interrupted (Ctrl-C)", file=sys.stderr)
+        sys.exit(interrupts.exit_code(signal.SIGINT))
     finally:
         warm.stop()
 

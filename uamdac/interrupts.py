@@ -14,6 +14,7 @@ Only light imports: the sweeper's parent process uses it.
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import threading
 import time
@@ -26,6 +27,22 @@ NAMES = {signal.SIGINT: "Ctrl-C", signal.SIGTERM: "SIGTERM"}
 
 class Terminated(KeyboardInterrupt):
     """SIGTERM, raised as an interrupt (so that whatever stops at Ctrl-C stops at it too)."""
+
+
+STARTING = b"uamdac: interrupted (Ctrl-C) while starting; nothing was written\n"
+"""What a Ctrl-C says while the command imports (:func:`while_starting`)."""
+
+
+def while_starting(signum: int, frame: object) -> None:
+    """SIGINT's handler while ``python -m uamdac`` imports Hydra and uamdac (its first second,
+    before :mod:`uamdac.__main__` hands Ctrl-C to :func:`noting`): :data:`STARTING` and exit
+    130, where Python would print the traceback of an import cut short. Nothing is written yet;
+    a sweep workers' server started meanwhile is ended (:func:`uamdac.sweep.warm.stop`)."""
+    from uamdac.sweep import warm
+
+    warm.stop()
+    os.write(2, STARTING)
+    os._exit(exit_code(signum))
 
 
 def exit_code(signum: int) -> int:

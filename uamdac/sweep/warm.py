@@ -86,6 +86,8 @@ if os.environ.pop(IMPORTING, None) == "1":
     # an import cut short. Its workers keep this disposition; a job handles Ctrl-C itself
     # (uamdac.sweep.job.run_job) and the parent stops idle workers.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if hasattr(signal, "pthread_sigmask"):  # started with Ctrl-C held back (deaf_children)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def forked() -> bool:
@@ -170,6 +172,23 @@ def environment(extra: dict[str, str]) -> Iterator[None]:
                 os.environ[key] = value
 
 
+@contextlib.contextmanager
+def deaf_children() -> Iterator[None]:
+    """Ctrl-C held back while the block runs, so that a process it starts (the fork server)
+    begins with it blocked and takes none before it ignores it (:data:`IMPORTING`: a Ctrl-C
+    that reached the server in its start-up printed the traceback of an import cut short);
+    this process takes a Ctrl-C held back when the block ends (multiprocessing's resource
+    tracker starts the same way)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+
+
 def start(argv: Sequence[str]) -> bool:
     """Start the fork server of the default launcher's workers, without waiting for it, when
     ``argv`` (the command line as typed) is a multirun on that launcher; whether it was."""
@@ -179,7 +198,7 @@ def start(argv: Sequence[str]) -> bool:
     if n_jobs is None or n_jobs < 2:
         return False
     import multiprocessing
-    from multiprocessing import forkserver
+    from multiprocessing import forkserver, resource_tracker
 
     if "forkserver" not in multiprocessing.get_all_start_methods():
         return False
@@ -190,7 +209,9 @@ def start(argv: Sequence[str]) -> bool:
              "PYTHONWARNINGS": quiet_tracker()}  # fmt: skip
     try:
         with environment(extra):
-            forkserver.ensure_running()  # spawns the server; it imports PRELOAD on its own
+            resource_tracker.ensure_running()  # first: it unblocks Ctrl-C as it starts
+            with deaf_children():
+                forkserver.ensure_running()  # spawns the server; it imports PRELOAD on its own
         from joblib.externals.loky.backend.context import set_start_method
 
         set_start_method("forkserver", force=True)
