@@ -254,10 +254,11 @@ def entry() -> None:
         signal.signal(signal.SIGINT, signal.default_int_handler)  # the imports are done
     try:
         cli()
-    except KeyboardInterrupt:  # before cli's own handling of it (uamdac.interrupts.noting)
+    except KeyboardInterrupt as exc:  # before cli's own handling of it (interrupts.noting)
         interrupts.ignore_more()
-        print("uamdac: interrupted (Ctrl-C)", file=sys.stderr)
-        sys.exit(interrupts.exit_code(signal.SIGINT))
+        signum = interrupts.signal_of(exc, [])
+        print(f"uamdac: interrupted ({interrupts.name_of(signum)})", file=sys.stderr)
+        sys.exit(interrupts.exit_code(signum))
     finally:
         warm.stop()
 
