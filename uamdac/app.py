@@ -48,12 +48,14 @@ def produce(
     sweep: bool,
     demand: AirspaceDemand | None = None,
     geometry: Geometry | None = None,
+    inputs: dict[str, str] | None = None,
 ) -> tuple[Tables, list[Path]]:
     """Run ``config`` and write its tables (and figures) into ``outdir`` (nothing when it is
     ``None``). The command line, a sweep's runs and :func:`uamdac.run` all end here. Figures and the
     trip-level tables default to on for a single run and off in a ``sweep``, and a null
     ``solver.workers`` means two corridor-solving workers in a single run, one in a sweep.
-    ``demand`` and ``geometry`` are the run's, when the caller has them already."""
+    ``demand``, ``geometry`` and ``inputs`` (:func:`uamdac.provenance.input_digests`) are the
+    run's, when the caller has them already."""
     figures = config.evaluate.figures if config.evaluate.figures is not None else not sweep
     trips = config.evaluate.trip_tables if config.evaluate.trip_tables is not None else not sweep
     started, digest = provenance.now(), provenance.config_hash(config)
@@ -63,7 +65,9 @@ def produce(
     tables = run(config, demand=demand, trip_tables=trips or outdir is None, geometry=geometry)
     if outdir is None:
         return tables, []
-    info = provenance.record(digest, started, inputs=provenance.input_digests(config))
+    if inputs is None:
+        inputs = provenance.input_digests(config)
+    info = provenance.record(digest, started, inputs=inputs)
     reading = tables.extra["trips"].attrs.get("reading") if "trips" in tables.extra else None
     if reading is not None:  # a Replica day: its files, rows read and kept, dropped
         info["demand_reading"] = reading

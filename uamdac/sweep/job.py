@@ -196,7 +196,7 @@ def run_one(num: int, overrides: Sequence[str], cfg: DictConfig, sweep_dir: Path
             demand, was_shared = shared(config, geometry.horizon, geometry.corridors,
                                         geometry.network)  # fmt: skip
             tables, written = produce(config, outdir, sweep=True, demand=demand,
-                                      geometry=geometry)  # fmt: skip
+                                      geometry=geometry, inputs=inputs or None)  # fmt: skip
             files = {p.name: records.file_digest(p) for p in written}
         except Exception as exc:
             failed = Outcome.failed(num, exc, time.perf_counter() - started)
