@@ -182,3 +182,45 @@ def test_runs_sharing_a_demand_get_its_tables_conformed_and_an_edit_stays_the_ca
     second = uamdac.run(["corridor.lanes=6", "policy.names=[greedy]"])
     assert second.extra["trips"] is not trips and second.extra["trips"]["captured"].any()
     assert second.extra["trips"]["passenger_id"].equals(trips["passenger_id"])
+
+
+def test_a_table_converts_to_the_arrow_table_pyarrow_makes_of_it(default_tables):
+    """``uamdac.files.arrow_table`` builds a column layout it has seen before column by column:
+    every table of a run and a frame of every dtype it builds itself (nulls in floats, a
+    categorical and text) give pyarrow's own table, on the first frame of a layout and on a
+    later one with other values; a dtype it does not build (``Int64``) and a frame with
+    ``attrs`` (which pyarrow writes into the pandas metadata) stay with pyarrow."""
+    import pyarrow as pa
+
+    from uamdac import files
+    from uamdac.columns import conform
+
+    edge = pd.DataFrame(
+        {
+            "x": [1.5, np.nan, 3.0],
+            "f32": np.array([0.5, 1.0, np.nan], np.float32),
+            "n": np.array([1, 2, 3], np.int32),
+            "u": np.array([7, 8, 9], np.uint16),
+            "b": [True, False, True],
+            "policy": pd.Categorical(["a", None, "b"]),
+            "text": pd.array(["p", None, "q"], dtype="str"),
+        }
+    )
+    frames = {
+        **default_tables.files(),
+        "edge": edge,
+        "Int64": edge.assign(gap=pd.array([1, None, 3], "Int64")),
+    }
+    for name, frame in frames.items():
+        frame = conform(frame)
+        for values in (frame, frame.iloc[::-1].reset_index(drop=True), frame, frame.head(0)):
+            reference = pa.Table.from_pandas(values, preserve_index=False)
+            assert files.arrow_table(values).equals(reference, check_metadata=True), name
+    for name in ("metrics", "schedule", "demand", "trips", "edge"):  # the fast path is taken
+        assert files._layouts[files._layout(conform(frames[name]))] is not None, name
+    assert files._layout(conform(frames["Int64"])) is None
+    for attrs in ({"swept": ["corridor.lanes"]}, {"swept": []}):  # one layout, other attrs
+        tagged = edge.copy()
+        tagged.attrs = attrs
+        reference = pa.Table.from_pandas(tagged, preserve_index=False)
+        assert files.arrow_table(tagged).equals(reference, check_metadata=True), attrs

@@ -13,6 +13,7 @@ import os
 import re
 import shutil
 import tempfile
+import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -84,17 +85,112 @@ PARQUET_KEY = b"uamdac.provenance"
 """The key of a run's provenance record in a parquet file's schema metadata."""
 
 
+ARROW_SCHEMAS = 64
+"""How many column layouts :func:`arrow_table` remembers (a sweep's runs write a few)."""
+
+_layouts: dict[tuple[Any, ...], Any] = {}
+"""column layout -> the schema ``pa.Table.from_pandas`` gave it (its pandas metadata included),
+or ``None`` where building the columns one by one did not give the same table."""
+_layouts_lock = threading.Lock()
+
+
+def _layout(frame: pd.DataFrame) -> tuple[Any, ...] | None:
+    """The key of a frame's columns (names, dtypes, the columns' own name), or ``None`` when a
+    column's dtype is not one :func:`_arrays` builds (a numpy number or bool, a categorical of
+    text, pandas' ``str``) or the frame has ``attrs`` (pyarrow writes them into the pandas
+    metadata, so a schema remembered from one frame would carry its attrs to the next)."""
+    import numpy as np
+    import pandas as pd
+
+    if frame.attrs:
+        return None
+    for dtype in frame.dtypes:
+        if isinstance(dtype, np.dtype):
+            if dtype.kind not in "biuf":
+                return None
+        elif isinstance(dtype, pd.CategoricalDtype):
+            if not pd.api.types.is_string_dtype(dtype.categories.dtype):
+                return None
+        elif not isinstance(dtype, pd.StringDtype):
+            return None
+    return (frame.columns.name, *zip(frame.columns, frame.dtypes, strict=True))
+
+
+def _arrays(frame: pd.DataFrame, schema: Any) -> list[Any]:
+    """The frame's columns as pyarrow arrays of ``schema``'s types, as ``from_pandas`` makes
+    them (a float NaN is a null; a categorical is a dictionary of its codes). The columns of
+    one numpy dtype are taken as one block, not as a Series each."""
+    import numpy as np
+    import pandas as pd
+    import pyarrow as pa
+
+    arrays: list[Any] = [None] * frame.shape[1]
+    blocks: dict[np.dtype, list[int]] = {}
+    for j, dtype in enumerate(frame.dtypes):
+        if isinstance(dtype, np.dtype):
+            blocks.setdefault(dtype, []).append(j)
+            continue
+        series, field = frame.iloc[:, j], schema.field(j)
+        if isinstance(dtype, pd.CategoricalDtype):
+            codes = series.array.codes
+            missing = codes < 0
+            indices = pa.array(codes, type=field.type.index_type,
+                               mask=missing if missing.any() else None)  # fmt: skip
+            values = pa.array(dtype.categories.array, field.type.value_type, from_pandas=True)
+            arrays[j] = pa.DictionaryArray.from_arrays(indices, values, ordered=dtype.ordered)
+        else:
+            arrays[j] = pa.array(series.array, field.type, from_pandas=True)
+    for dtype, columns in blocks.items():
+        block = frame.iloc[:, columns].to_numpy(dtype=dtype).T  # a row per column
+        for j, values in zip(columns, block, strict=True):
+            arrays[j] = pa.array(np.ascontiguousarray(values), schema.field(j).type,
+                                 from_pandas=dtype.kind == "f")  # fmt: skip
+    return arrays
+
+
+def arrow_table(frame: pd.DataFrame) -> Any:
+    """``pa.Table.from_pandas(frame, preserve_index=False)``, built faster for a column layout
+    seen before: the first frame of a layout is converted by pyarrow, which gives the schema
+    and its pandas metadata, and the same frame built column by column (:func:`_arrays`) must
+    equal that table, or the layout keeps pyarrow's conversion. A sweep's runs write tables
+    of one layout each; pyarrow's conversion costs about 90 µs a column, mostly in working out
+    again what the schema already says (``metrics.parquet`` has 111 columns)."""
+    import pyarrow as pa
+
+    key = _layout(frame)
+    if key is None:
+        return pa.Table.from_pandas(frame, preserve_index=False)
+    try:
+        schema = _layouts[key]
+    except KeyError:
+        table = pa.Table.from_pandas(frame, preserve_index=False)
+        try:
+            built = pa.Table.from_arrays(_arrays(frame, table.schema), schema=table.schema)
+            same = built.equals(table, check_metadata=True)
+        except (pa.ArrowException, TypeError, ValueError):
+            same = False
+        with _layouts_lock:  # the oldest layout makes room
+            while len(_layouts) >= ARROW_SCHEMAS:
+                _layouts.pop(next(iter(_layouts)))
+            _layouts[key] = table.schema if same else None
+        return table
+    except TypeError:  # a key that does not hash (a column name that is a list, say)
+        return pa.Table.from_pandas(frame, preserve_index=False)
+    if schema is None:
+        return pa.Table.from_pandas(frame, preserve_index=False)
+    return pa.Table.from_arrays(_arrays(frame, schema), schema=schema)
+
+
 def write_parquet(frame: pd.DataFrame, path: Path, metadata: dict[str, Any] | None = None) -> None:
     """Write atomically: a temporary file in the same folder, then a rename. The frame's
     ``attrs`` are kept (pandas reads them back); ``metadata`` (a provenance record) goes into
     the schema metadata under :data:`PARQUET_KEY`."""
-    import pyarrow as pa
     import pyarrow.parquet as pq
 
     from uamdac.columns import conform
 
     frame = conform(frame)
-    table = pa.Table.from_pandas(frame, preserve_index=False)
+    table = arrow_table(frame)
     extra = dict(table.schema.metadata or {})
     if frame.attrs:
         extra[b"PANDAS_ATTRS"] = json.dumps(frame.attrs).encode()
