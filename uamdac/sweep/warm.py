@@ -25,13 +25,15 @@ settings (``hydra/launcher=…``, ``hydra.launcher.…``), another config (``-cn
 ``-cd``), asks Hydra for help or information, or resumes a sweep folder (whose runs may all be
 complete) gets none, and ``UAMDAC_WARM=0`` turns it off. A server no launch used (nothing left
 to run, bad input, Ctrl-C before the launch) is ended at once (:func:`stop`); one that served
-ends with the parent, as multiprocessing's server always does.
+ends with the parent, as multiprocessing's server always does, its objects frozen so that its
+teardown does not walk them (``gc.freeze``, as a sweep's workers do).
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
+import gc
 import os
 import signal
 from collections.abc import Iterator, Sequence
@@ -88,6 +90,10 @@ if os.environ.pop(IMPORTING, None) == "1":
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     if hasattr(signal, "pthread_sigmask"):  # started with Ctrl-C held back (deaf_children)
         signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    # it ends when the parent does (multiprocessing's server reads the end of its pipe); with
+    # every object frozen its teardown takes 0.05 s, not 0.25 s, and it holds the parent's
+    # stdout until it has ended (``python -m uamdac -m … | tee`` waits for it)
+    atexit.register(gc.freeze)
 
 
 def forked() -> bool:
