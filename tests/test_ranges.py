@@ -224,3 +224,15 @@ def test_the_queue_keeps_runs_that_share_demand_together_and_starts_a_job_per_wo
     assert grid.queue(runs[:1], 2, None)[1] == [0] and grid.queue([], 2, None) == ([], [])
     assert grid.demand_group(["corridor=pair", "corridor.lanes=2", "dispatch.cap=3"]) == (
         "corridor=pair", "dispatch.cap=3")  # fmt: skip
+
+
+def test_a_job_runs_its_share_then_takes_the_share_before_its_own_from_the_end():
+    assert grid.job_order(6, [0, 3], 0) == [0, 1, 2, 5, 4, 3]
+    assert grid.job_order(6, [0, 3], 3) == [3, 4, 5, 2, 1, 0]
+    assert grid.job_order(9, [0, 3, 6], 3) == [3, 4, 5, 2, 1, 0, 8, 7, 6]
+    assert grid.job_order(4, [1], 2) == [2, 3, 0, 1]  # a start the queue does not list
+    assert grid.job_order(1, [0], 0) == [0]
+    for count, workers in ((40, 2), (40, 3), (7, 4), (12, 5)):  # every run, once, for any job
+        starts = grid.queue([(n, [f"demand.pc={n}"]) for n in range(count)], workers, None)[1]
+        for start in starts:
+            assert sorted(grid.job_order(count, starts, start)) == list(range(count))

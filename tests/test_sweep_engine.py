@@ -81,9 +81,10 @@ def test_a_job_runs_on_from_its_first_run_and_takes_the_runs_no_job_has_claimed(
         hydra_cfg = cfg.pop("hydra")
     with read_write(hydra_cfg), open_dict(hydra_cfg):
         hydra_cfg.sweep.dir, hydra_cfg.job.num = str(tmp_path), 1
-    # job 1 (whose config Hydra composed for run 2) goes on from 3, wraps round, skips run 2
+    # job 1 (whose config Hydra composed for run 2) goes on from 3 to the end of its share,
+    # then takes job 0's share from its end backward; it skips run 2, which it had claimed
     outcomes = job.run_job(cfg, hydra_cfg)
-    assert [(o.run, o.status) for o in outcomes] == [(n, "ok") for n in (3, 4, 0, 1)]
+    assert [(o.run, o.status) for o in outcomes] == [(n, "ok") for n in (3, 4, 1, 0)]
     assert not (tmp_path / "run2").exists()
     for num, overrides in runs[:2] + runs[3:]:
         record = json.loads((tmp_path / f"run{num}" / "run.json").read_text())

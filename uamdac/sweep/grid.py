@@ -234,8 +234,9 @@ def queue(
     """The runs in the order the launched jobs take them, runs that share demand next to each
     other, and each job's first run (its index in that order).
 
-    A job runs on from its first run, wrapping round at the end, and skips every run another job
-    has taken (:func:`uamdac.sweep.job.run_job` claims a run before running it): each job's
+    A job runs its share from its first run, then the runs left from the end of the share
+    before its own backward (:func:`job_order`), and skips every run another job has taken
+    (:func:`uamdac.sweep.job.run_job` claims a run before running it): each job's
     config is composed once and no worker idles while a run is left. ``runs_per_job`` unset
     gives one job per worker; set, one job per that many runs (e.g. to spread a cluster's
     start-ups). A job starts at the start of a demand group when one is within half a share of
@@ -256,6 +257,21 @@ def queue(
         start = near if abs(near - even) <= share / 2 else even
         starts.append(start if not starts or start > starts[-1] else even)
     return ordered, sorted(set(starts))
+
+
+def job_order(count: int, starts: Sequence[int], start: int) -> list[int]:
+    """The queue's indices in the order the job whose first run is ``start`` tries them: its
+    own share forward (up to the next job's first run), then every other run backward from the
+    one before its own first, wrapping round. A job whose share is done so takes the runs left
+    from the end of the share before it, the runs its owner would reach last: the two meet in
+    the middle of a demand group both have loaded, and the sweep's last runs are cheap ones (a
+    job that went forward instead reached the owner's next run, loaded its demand again and
+    was, as often as not, the run the other worker waited for). A ``start`` that is not in
+    ``starts``: forward from it, wrapping round."""
+    if start not in starts:  # a queue written without its jobs' first runs
+        return [*range(start, count), *range(start)]
+    end = min([s for s in starts if s > start], default=count)
+    return [*range(start, end), *range(start - 1, -1, -1), *range(count - 1, end - 1, -1)]
 
 
 def defer_range(text: str, parser: Any) -> str:

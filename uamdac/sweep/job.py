@@ -3,7 +3,8 @@
 The sweeper hands the launcher one job per worker and writes the runs, in the order the jobs
 take them (runs that share demand next to each other), to ``<sweep>/.jobs/runs.json``, and
 each job's first run to ``<sweep>/.jobs/<job>.json`` (:func:`uamdac.sweep.grid.queue`). A job
-goes on from its first run, wrapping round, and claims each run before running it
+runs its share from its first run, then the runs left from the end of the share before it
+backward (:func:`uamdac.sweep.grid.job_order`), and claims each run before running it
 (``.jobs/claims/<run>``, created exclusively): a run another job has claimed is skipped, so
 every run runs once and a worker whose share is done takes over the runs left.
 
@@ -48,7 +49,7 @@ from uamdac.compose import Varied
 from uamdac.errors import UamdacError
 from uamdac.sweep import JOBS, RECORD, progress, records
 from uamdac.sweep.folders import alive
-from uamdac.sweep.grid import Run
+from uamdac.sweep.grid import Run, job_order
 from uamdac.sweep.records import Outcome
 
 if TYPE_CHECKING:
@@ -88,7 +89,8 @@ def write_queue(sweep_dir: Path, runs: Sequence[Run], starts: Sequence[int],
     for stale in [*folder.glob("[0-9]*.json"), *folder.glob("[0-9]*.pid")]:  # an earlier launch's
         stale.unlink()
     names = names or {}
-    _write_json(folder / QUEUE, {"runs": [[n, list(o), names.get(n, str(n))] for n, o in runs]})
+    _write_json(folder / QUEUE, {"runs": [[n, list(o), names.get(n, str(n))] for n, o in runs],
+                                 "starts": list(starts)})  # fmt: skip
     for job, start in enumerate(starts):
         _write_json(manifest_path(sweep_dir, job), {"start": start, "parent": os.getpid(),
                                                     "host": socket.gethostname()})  # fmt: skip
@@ -279,16 +281,17 @@ def _run_job(cfg: DictConfig, hydra_cfg: Any) -> list[Outcome]:
 
     how = ", forked from the warm server (uamdac.sweep.warm)" if forked() else ""
     log.info("job %d in process %d%s", job, os.getpid(), how)  # the job's log, not the console
-    queued = json.loads((sweep_dir / JOBS / QUEUE).read_text())["runs"]
-    runs: list[Run] = [(int(n), list(o)) for n, o, _ in queued]
-    names = {int(n): str(name) for n, _, name in queued}
+    queue = json.loads((sweep_dir / JOBS / QUEUE).read_text())
+    runs: list[Run] = [(int(n), list(o)) for n, o, _ in queue["runs"]]
+    names = {int(n): str(name) for n, _, name in queue["runs"]}
     start = int(manifest["start"])
     groups = list(hydra_cfg.runtime.choices.keys())
     configs = Varied(cfg, runs[start][1], groups, hydra_cfg.job.config_name)
     from uamdac.demand.shared import SHARED as shared  # the process's shared demand
 
     outcomes = []
-    for num, overrides in runs[start:] + runs[:start]:
+    order = job_order(len(runs), [int(s) for s in queue.get("starts", [])], start)
+    for num, overrides in (runs[k] for k in order):
         if not claim(sweep_dir, num):
             continue
         try:
