@@ -10,7 +10,12 @@
   sweep's own process, so every CPU second is counted), against the loop in wall and CPU
   seconds: the engine's own cost, whatever share of the two cores other work leaves it (the
   2-worker wall ratio depends on that share);
-* the same sweep run again into its folder: every run complete, all skipped.
+* the same sweep run again into its folder: every run complete, all skipped;
+* what two cores give on this machine at the time: a CPU-bound Python loop alone, then two
+  copies at once (their speed-up, 2.0 where both cores run at full speed). The machine is a VM
+  whose second core's speed varies with its host (two copies take 2.6 s each at one moment,
+  2.5 s and 4.2 s at another): the 2-worker sweep's ratio moves with it, the engine's own
+  cost (the 1-worker rows) does not.
 
 Each repeat is a whole sweep, its resume, a 1-worker sweep and a whole loop (~35 s), so at most 3
 repeats; the two
@@ -53,9 +58,23 @@ def timed(command: list[str]) -> tuple[float, float]:
     return time.perf_counter() - started, cpu() - cpu_started
 
 
+SPIN = "x = 0\nfor i in range(8_000_000):\n    x += i * i\n"
+
+
+def two_core_speedup() -> float:
+    """Twice the wall seconds of one CPU-bound loop alone over those of two copies at once."""
+    alone = timed([sys.executable, "-c", SPIN])[0]
+    started = time.perf_counter()
+    both = [subprocess.Popen([sys.executable, "-c", SPIN]) for _ in range(2)]
+    for proc in both:
+        proc.wait()
+    return 2 * alone / (time.perf_counter() - started)
+
+
 def run(repeats: int) -> list[Row]:
-    sweeps, singles, loops, resumes = [], [], [], []
+    sweeps, singles, loops, resumes, speedups = [], [], [], [], []
     for _ in range(max(1, min(repeats, 3))):
+        speedups.append(two_core_speedup())
         with tempfile.TemporaryDirectory() as tmp:
             command = [sys.executable, "-m", "uamdac", *CARD, f"hydra.sweep.dir={tmp}/card"]
             sweeps.append(timed(command)[0])
@@ -79,6 +98,13 @@ def run(repeats: int) -> list[Row]:
             single_cpu / loop_cpu,
             "x",
             f"{single_cpu:.1f} s against {loop_cpu:.1f} s",
+        ),
+        Row(
+            section,
+            "this machine's 2-core speed-up",
+            statistics.median(speedups),
+            "x",
+            "2 CPU-bound loops at once vs 1 alone; 2.0 ideal",
         ),
         Row(
             section,
