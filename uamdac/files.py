@@ -87,6 +87,8 @@ PARQUET_KEY = b"uamdac.provenance"
 
 ARROW_SCHEMAS = 64
 """How many column layouts :func:`arrow_table` remembers (a sweep's runs write a few)."""
+CHECKED_ROWS = 512
+"""The rows of a layout's first frame :func:`arrow_table` builds itself, to compare."""
 
 _layouts: dict[tuple[Any, ...], Any] = {}
 """column layout -> the schema ``pa.Table.from_pandas`` gave it (its pandas metadata included),
@@ -151,8 +153,9 @@ def _arrays(frame: pd.DataFrame, schema: Any) -> list[Any]:
 def arrow_table(frame: pd.DataFrame) -> Any:
     """``pa.Table.from_pandas(frame, preserve_index=False)``, built faster for a column layout
     seen before: the first frame of a layout is converted by pyarrow, which gives the schema
-    and its pandas metadata, and the same frame built column by column (:func:`_arrays`) must
-    equal that table, or the layout keeps pyarrow's conversion. A sweep's runs write tables
+    and its pandas metadata, and its first :data:`CHECKED_ROWS` rows built column by column
+    (:func:`_arrays`) must equal that table's, or the layout keeps pyarrow's conversion (so
+    does a frame the columns cannot be built for). A sweep's runs write tables
     of one layout each; pyarrow's conversion costs about 90 µs a column, mostly in working out
     again what the schema already says (``metrics.parquet`` has 111 columns)."""
     import pyarrow as pa
@@ -164,9 +167,10 @@ def arrow_table(frame: pd.DataFrame) -> Any:
         schema = _layouts[key]
     except KeyError:
         table = pa.Table.from_pandas(frame, preserve_index=False)
+        head = frame.iloc[:CHECKED_ROWS]  # a dtype's conversion does not depend on the row
         try:
-            built = pa.Table.from_arrays(_arrays(frame, table.schema), schema=table.schema)
-            same = built.equals(table, check_metadata=True)
+            built = pa.Table.from_arrays(_arrays(head, table.schema), schema=table.schema)
+            same = built.equals(table.slice(0, len(head)), check_metadata=True)
         except (pa.ArrowException, TypeError, ValueError):
             same = False
         with _layouts_lock:  # the oldest layout makes room
@@ -176,9 +180,12 @@ def arrow_table(frame: pd.DataFrame) -> Any:
         return table
     except TypeError:  # a key that does not hash (a column name that is a list, say)
         return pa.Table.from_pandas(frame, preserve_index=False)
-    if schema is None:
-        return pa.Table.from_pandas(frame, preserve_index=False)
-    return pa.Table.from_arrays(_arrays(frame, schema), schema=schema)
+    if schema is not None:
+        try:
+            return pa.Table.from_arrays(_arrays(frame, schema), schema=schema)
+        except pa.ArrowException:  # e.g. a text column over 2 GB, which pyarrow splits
+            pass
+    return pa.Table.from_pandas(frame, preserve_index=False)
 
 
 def write_parquet(frame: pd.DataFrame, path: Path, metadata: dict[str, Any] | None = None) -> None:
