@@ -185,11 +185,12 @@ def test_runs_sharing_a_demand_get_its_tables_conformed_and_an_edit_stays_the_ca
 
 
 def test_a_table_converts_to_the_arrow_table_pyarrow_makes_of_it(default_tables):
-    """``uamdac.files.arrow_table`` builds a column layout it has seen before column by column:
+    """``uamdac.files.arrow_table`` builds a column layout it has seen twice column by column:
     every table of a run and a frame of every dtype it builds itself (nulls in floats, a
-    categorical and text) give pyarrow's own table, on the first frame of a layout and on a
-    later one with other values; a dtype it does not build (``Int64``) and a frame with
-    ``attrs`` (which pyarrow writes into the pandas metadata) stay with pyarrow."""
+    categorical and text) give pyarrow's own table, on the first two frames of a layout (the
+    second with other values: the one checked) and on later ones, empty too; a dtype it does
+    not build (``Int64``) and a frame with ``attrs`` (which pyarrow writes into the pandas
+    metadata) stay with pyarrow."""
     import pyarrow as pa
 
     from uamdac import files
@@ -217,8 +218,12 @@ def test_a_table_converts_to_the_arrow_table_pyarrow_makes_of_it(default_tables)
             reference = pa.Table.from_pandas(values, preserve_index=False)
             assert files.arrow_table(values).equals(reference, check_metadata=True), name
     for name in ("metrics", "schedule", "demand", "trips", "edge"):  # the fast path is taken
-        assert files._layouts[files._layout(conform(frames[name]))] is not None, name
+        assert isinstance(files._layouts[files._layout(conform(frames[name]))], pa.Schema), name
     assert files._layout(conform(frames["Int64"])) is None
+    other = conform(edge.assign(policy=pd.Categorical(["d", "c", None])))  # other categories
+    assert files._layout(other) == files._layout(conform(edge))  # as many: the layout's schema
+    reference = pa.Table.from_pandas(other, preserve_index=False)
+    assert files.arrow_table(other).equals(reference, check_metadata=True)
     for attrs in ({"swept": ["corridor.lanes"]}, {"swept": []}):  # one layout, other attrs
         tagged = edge.copy()
         tagged.attrs = attrs

@@ -88,11 +88,13 @@ PARQUET_KEY = b"uamdac.provenance"
 ARROW_SCHEMAS = 64
 """How many column layouts :func:`arrow_table` remembers (a sweep's runs write a few)."""
 CHECKED_ROWS = 512
-"""The rows of a layout's first frame :func:`arrow_table` builds itself, to compare."""
+"""The rows of a layout's second frame :func:`arrow_table` builds itself, to compare."""
 
 _layouts: dict[tuple[Any, ...], Any] = {}
 """column layout -> the schema ``pa.Table.from_pandas`` gave it (its pandas metadata included),
-or ``None`` where building the columns one by one did not give the same table."""
+``None`` where building the columns one by one did not give the same table, or
+:data:`_ONCE` after its first frame."""
+_NEW, _ONCE = object(), object()
 _layouts_lock = threading.Lock()
 
 
@@ -100,22 +102,30 @@ def _layout(frame: pd.DataFrame) -> tuple[Any, ...] | None:
     """The key of a frame's columns (names, dtypes, the columns' own name), or ``None`` when a
     column's dtype is not one :func:`_arrays` builds (a numpy number or bool, a categorical of
     text, pandas' ``str``) or the frame has ``attrs`` (pyarrow writes them into the pandas
-    metadata, so a schema remembered from one frame would carry its attrs to the next)."""
+    metadata, so a schema remembered from one frame would carry its attrs to the next). A
+    categorical counts by what its schema holds (how many categories, their dtype, ordered),
+    not by its categories, which :func:`_arrays` takes from each frame (hashing them costs)."""
     import numpy as np
     import pandas as pd
 
     if frame.attrs:
         return None
+    kinds: list[Any] = []
     for dtype in frame.dtypes:
         if isinstance(dtype, np.dtype):
             if dtype.kind not in "biuf":
                 return None
+            kinds.append(dtype)
         elif isinstance(dtype, pd.CategoricalDtype):
-            if not pd.api.types.is_string_dtype(dtype.categories.dtype):
+            values = dtype.categories.dtype
+            if not pd.api.types.is_string_dtype(values):
                 return None
-        elif not isinstance(dtype, pd.StringDtype):
+            kinds.append(("category", len(dtype.categories), str(values), dtype.ordered))
+        elif isinstance(dtype, pd.StringDtype):
+            kinds.append(dtype)
+        else:
             return None
-    return (frame.columns.name, *zip(frame.columns, frame.dtypes, strict=True))
+    return (frame.columns.name, *zip(frame.columns, kinds, strict=True))
 
 
 def _arrays(frame: pd.DataFrame, schema: Any) -> list[Any]:
@@ -152,40 +162,45 @@ def _arrays(frame: pd.DataFrame, schema: Any) -> list[Any]:
 
 def arrow_table(frame: pd.DataFrame) -> Any:
     """``pa.Table.from_pandas(frame, preserve_index=False)``, built faster for a column layout
-    seen before: the first frame of a layout is converted by pyarrow, which gives the schema
-    and its pandas metadata, and its first :data:`CHECKED_ROWS` rows built column by column
-    (:func:`_arrays`) must equal that table's, or the layout keeps pyarrow's conversion (so
-    does a frame the columns cannot be built for). A sweep's runs write tables
-    of one layout each; pyarrow's conversion costs about 90 µs a column, mostly in working out
-    again what the schema already says (``metrics.parquet`` has 111 columns)."""
+    written twice before. The first two frames of a layout are converted by pyarrow, which
+    gives the schema and its pandas metadata; the second's first :data:`CHECKED_ROWS` rows,
+    built column by column (:func:`_arrays`), must equal that table's, or the layout keeps
+    pyarrow's conversion (as does a frame whose columns cannot be built). A single run writes
+    each layout once and pays nothing; a sweep's runs write tables of the same few layouts,
+    and pyarrow's conversion costs about 90 µs a column, mostly in working out again what the
+    schema already says (``metrics.parquet`` has 111 columns)."""
     import pyarrow as pa
 
     key = _layout(frame)
-    if key is None:
-        return pa.Table.from_pandas(frame, preserve_index=False)
     try:
-        schema = _layouts[key]
-    except KeyError:
+        entry = _layouts.get(key, _NEW) if key is not None else None
+    except TypeError:  # a key that does not hash (a column name that is a list, say)
+        entry = None
+    if entry is None or entry is _NEW or entry is _ONCE:
         table = pa.Table.from_pandas(frame, preserve_index=False)
-        head = frame.iloc[:CHECKED_ROWS]  # a dtype's conversion does not depend on the row
-        try:
-            built = pa.Table.from_arrays(_arrays(head, table.schema), schema=table.schema)
-            same = built.equals(table.slice(0, len(head)), check_metadata=True)
-        except (pa.ArrowException, TypeError, ValueError):
-            same = False
-        with _layouts_lock:  # the oldest layout makes room
+        if entry is _NEW:
+            _remember(key, _ONCE)
+        elif entry is _ONCE:
+            head = frame.iloc[:CHECKED_ROWS]  # a dtype's conversion does not depend on the row
+            try:
+                built = pa.Table.from_arrays(_arrays(head, table.schema), schema=table.schema)
+                same = built.equals(table.slice(0, len(head)), check_metadata=True)
+            except (pa.ArrowException, TypeError, ValueError):
+                same = False
+            _remember(key, table.schema if same else None)
+        return table
+    try:
+        return pa.Table.from_arrays(_arrays(frame, entry), schema=entry)
+    except pa.ArrowException:  # e.g. a text column over 2 GB, which pyarrow splits
+        return pa.Table.from_pandas(frame, preserve_index=False)
+
+
+def _remember(key: tuple[Any, ...], entry: Any) -> None:
+    with _layouts_lock:  # the oldest layout makes room
+        if key not in _layouts:
             while len(_layouts) >= ARROW_SCHEMAS:
                 _layouts.pop(next(iter(_layouts)))
-            _layouts[key] = table.schema if same else None
-        return table
-    except TypeError:  # a key that does not hash (a column name that is a list, say)
-        return pa.Table.from_pandas(frame, preserve_index=False)
-    if schema is not None:
-        try:
-            return pa.Table.from_arrays(_arrays(frame, schema), schema=schema)
-        except pa.ArrowException:  # e.g. a text column over 2 GB, which pyarrow splits
-            pass
-    return pa.Table.from_pandas(frame, preserve_index=False)
+        _layouts[key] = entry
 
 
 def write_parquet(frame: pd.DataFrame, path: Path, metadata: dict[str, Any] | None = None) -> None:
