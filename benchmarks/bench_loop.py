@@ -4,7 +4,8 @@ speed target): this working tree against the round-2 baseline commit, side by si
 The baseline is a git worktree of :data:`BASELINE` (made under a temporary folder and removed
 after), run by the same interpreter with the worktree first on ``sys.path``; each side runs in
 a fresh process that warms up with one run, then times the loop. The sides alternate, so load
-on the shared machine falls on both alike; the row reports the medians and their ratio.
+on the shared machine falls on both alike, at least three times each; the row reports the
+medians and their ratio.
 """
 
 from __future__ import annotations
@@ -58,7 +59,7 @@ def run(repeats: int) -> list[Row]:
         compile_sources(base)
         try:
             ours, theirs = [], []
-            for _ in range(max(1, repeats // 2)):
+            for _ in range(max(3, repeats)):  # one pair moved the ratio by 0.1 on this VM
                 theirs.append(loop_seconds(base))
                 ours.append(loop_seconds(ROOT))
         finally:
