@@ -176,7 +176,7 @@ def arrow_table(frame: pd.DataFrame) -> Any:
         entry = _layouts.get(key, _NEW) if key is not None else None
     except TypeError:  # a key that does not hash (a column name that is a list, say)
         entry = None
-    if entry is None or entry is _NEW or entry is _ONCE:
+    if not isinstance(entry, pa.Schema):  # not built here (yet): pyarrow converts it
         table = pa.Table.from_pandas(frame, preserve_index=False)
         if entry is _NEW:
             _remember(key, _ONCE)
