@@ -5,6 +5,7 @@ them; a server nobody used is ended, and nothing is left behind."""
 from __future__ import annotations
 
 import glob
+import json
 import os
 import signal
 import subprocess
@@ -17,7 +18,7 @@ from conftest import CONF, ROOT
 from hydra import compose, initialize_config_dir
 
 from uamdac.__main__ import HYDRA_FLAGS
-from uamdac.sweep import STATE, warm
+from uamdac.sweep import RECORD, STATE, warm
 
 SMALL = ["-m", "corridor.lanes=2,4", "policy.names=[fixed_split]"]
 
@@ -71,13 +72,23 @@ def test_only_a_multirun_on_the_default_launcher_is_warmed(argv, expected, monke
     assert warm.wanted(argv) is expected
 
 
-def test_a_resumed_folder_or_warm_off_is_not_warmed(tmp_path, monkeypatch):
+def test_a_resumed_folder_is_warmed_only_with_runs_left_and_warm_off_never(tmp_path, monkeypatch):
     monkeypatch.delenv("UAMDAC_WARM", raising=False)
     argv = ["-m", "corridor.lanes=2,4", f"hydra.sweep.dir={tmp_path}"]
+    quoted = [*argv[:-1], f"hydra.sweep.dir='{tmp_path}'"]
     assert warm.wanted(argv)
-    (tmp_path / STATE).write_text("{}")  # a sweep ran into it: its runs may all be complete
-    assert not warm.wanted(argv)
-    assert not warm.wanted([*argv[:-1], f"hydra.sweep.dir='{tmp_path}'"])
+    (tmp_path / STATE).write_text("{}")  # a state file without its runs: as ended
+    assert not warm.wanted(argv) and not warm.wanted(quoted)
+    (tmp_path / STATE).write_text(json.dumps({"runs": 2, "folders": ["0", "1"]}))
+    assert warm.wanted(argv)  # interrupted before any run ended
+    for name, status in (("0", "ok"), ("1", "failed")):
+        (tmp_path / name).mkdir()
+        (tmp_path / name / RECORD).write_text(json.dumps({"status": status}))
+    assert warm.wanted(argv) and warm.wanted(quoted)  # a failed run runs again
+    (tmp_path / "1" / RECORD).write_text("{not json")
+    assert warm.wanted(argv)
+    (tmp_path / "1" / RECORD).write_text(json.dumps({"status": "ok"}))
+    assert not warm.wanted(argv) and not warm.wanted(quoted)  # every run ended ok
     monkeypatch.setenv("UAMDAC_WARM", "0")
     assert not warm.wanted(argv[:-1])
 

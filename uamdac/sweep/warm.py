@@ -20,10 +20,13 @@ server (:func:`forked`), and its job's log says so.
 
 Only the command line starts it (``python -m uamdac`` before it imports Hydra, the ``uamdac``
 script in :func:`uamdac.__main__.entry`), and only for a multirun on the default launcher into
-a new folder, where the platform forks: a command line that names a launcher or any of its
+a new folder (or one with runs left), where the platform forks: a command line that names a launcher or any of its
 settings (``hydra/launcher=…``, ``hydra.launcher.…``), another config (``-cn``, ``-cp``,
-``-cd``), asks Hydra for help or information, or resumes a sweep folder (whose runs may all be
-complete) gets none, and ``UAMDAC_WARM=0`` turns it off. A server no launch used (nothing left
+``-cd``), asks Hydra for help or information, or resumes a sweep folder whose every run ended
+ok (:func:`resumed`: nothing may be left to run) gets none, and ``UAMDAC_WARM=0`` turns it off.
+A folder with runs left (an interrupted sweep, failed runs) is warmed as a new one is: a fresh
+loky worker that a Ctrl-C reaches while Python starts prints the traceback of its start-up cut
+short, which a worker forked from the server never does. A server no launch used (nothing left
 to run, bad input, Ctrl-C before the launch) is ended at once (:func:`stop`); one that served
 ends with the parent, as multiprocessing's server always does, its objects frozen so that its
 teardown does not walk them (``gc.freeze``, as a sweep's workers do).
@@ -34,12 +37,13 @@ from __future__ import annotations
 import atexit
 import contextlib
 import gc
+import json
 import os
 import signal
 from collections.abc import Iterator, Sequence
 from pathlib import Path
 
-from uamdac.sweep import STATE
+from uamdac.sweep import RECORD, STATE
 
 RUN_STACK = (
     "uamdac.__main__",
@@ -102,14 +106,35 @@ def forked() -> bool:
 
 
 def resumed(argv: Sequence[str]) -> bool:
-    """``hydra.sweep.dir`` names a folder that holds a sweep already: its runs may all be
-    complete, and a resume that has nothing to run should not start workers first."""
+    """``hydra.sweep.dir`` names a folder holding a sweep whose every run ended ok
+    (:func:`ended_ok`): a resume that may have nothing to run should not start workers first."""
     for arg in argv:
         key, _, value = arg.partition("=")
         folder = Path(value.strip("'\""))
         if key.lstrip("+") == "hydra.sweep.dir" and value and (folder / STATE).exists():
-            return True
+            return ended_ok(folder)
     return False
+
+
+def ended_ok(folder: Path) -> bool:
+    """Every run folder the sweep's state file (:data:`~uamdac.sweep.STATE`) lists holds a run
+    record (:data:`~uamdac.sweep.RECORD`) of status ``ok``; a state file that cannot be read
+    counts as ended (the sweeper names what is wrong with it). Whether each run is complete
+    for the grid typed now (the same config, intact files) is the sweeper's to decide; this
+    only tells a resume with runs left from one that may have none."""
+    try:
+        names = json.loads((folder / STATE).read_text(encoding="utf-8"))["folders"]
+        listed = [folder / name for name in names if isinstance(name, str)]
+    except (OSError, ValueError, KeyError, TypeError):
+        return True
+    for run in listed:
+        try:
+            record = json.loads((run / RECORD).read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            return False
+        if not isinstance(record, dict) or record.get("status") != "ok":
+            return False
+    return True
 
 
 def wanted(argv: Sequence[str]) -> bool:
