@@ -18,18 +18,18 @@ since a forked worker takes the server's. The workers run the jobs exactly as lo
 would (the same executor, the same pickled calls); a worker knows it was forked from this
 server (:func:`forked`), and its job's log says so.
 
-Only the command line starts it (``python -m uamdac`` before it imports Hydra, the ``uamdac``
-script in :func:`uamdac.__main__.entry`), and only for a multirun on the default launcher into
-a new folder (or one with runs left), where the platform forks: a command line that names a
-launcher or any of its settings (``hydra/launcher=…``, ``hydra.launcher.…``), another config
-(``-cn``, ``-cp``, ``-cd``), asks Hydra for help or information, or resumes a sweep folder
-whose every run ended ok (:func:`resumed`: nothing may be left to run) gets none, and
-``UAMDAC_WARM=0`` turns it off. A folder with runs left (an interrupted sweep, failed runs) is warmed as a new one is: a fresh
-loky worker that a Ctrl-C reaches while Python starts prints the traceback of its start-up cut
-short, which a worker forked from the server never does. A server no launch used (nothing left
-to run, bad input, Ctrl-C before the launch) is ended at once (:func:`stop`); one that served
-ends with the parent, as multiprocessing's server always does, its objects frozen so that its
-teardown does not walk them (``gc.freeze``, as a sweep's workers do).
+Only the command line starts it (``python -m uamdac`` before it imports Hydra, the ``uamdac`` script
+in :func:`uamdac.__main__.entry`), and only for a multirun on the default launcher into a new folder
+(or one with runs left), where the platform forks: a command line that names a launcher or any of
+its settings (``hydra/launcher=…``, ``hydra.launcher.…``), another config (``-cn``, ``-cp``,
+``-cd``), asks Hydra for help or information, or resumes a sweep folder whose every run ended ok
+(:func:`resumed`: nothing may be left to run) gets none, and ``UAMDAC_WARM=0`` turns it off. A
+folder with runs left (an interrupted sweep, failed runs) is warmed as a new one is: a fresh loky
+worker that a Ctrl-C reaches while Python starts prints the traceback of its start-up cut short,
+which a worker forked from the server never does. A server no launch used (nothing left to run, bad
+input, Ctrl-C before the launch) is ended at once (:func:`stop`); one that served ends with the
+parent, as multiprocessing's server always does, its objects frozen so that its teardown does not
+walk them (``gc.freeze``, as a sweep's workers do).
 """
 
 from __future__ import annotations
