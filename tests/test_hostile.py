@@ -575,6 +575,43 @@ def test_sigterm_to_a_sweep_stops_its_workers_within_a_second_and_exits_143(tmp_
              f"run the same command with hydra.sweep.dir={sweep} to resume")  # fmt: skip
 
 
+@pytest.mark.parametrize("compose", [1, 2], ids=["get_mode", "the_config"])
+@pytest.mark.parametrize("mode", [[], ["-m"]], ids=["run", "sweep"])
+def test_a_ctrl_c_that_a_library_turns_into_its_own_error_is_the_interrupt(mode, compose, tmp_path):
+    """Ctrl-C while Hydra composes, turned into another error as OmegaConf did when the
+    interrupt left a config half-updated (an AttributeError): in Hydra's first composing (its
+    ``get_mode``, which swallows every error) the command ran on as if no Ctrl-C had come; in
+    the second it ended with a traceback and exit 1. Now it says it was interrupted, exits 130
+    and writes no table or figure."""
+    where = tmp_path / "out"
+    argv = [*mode, "demand=profile", "policy.names=[greedy]", f"hydra.run.dir={where}",
+            f"hydra.sweep.dir={where}"]  # fmt: skip
+    script = f"""
+import os, runpy, signal, sys
+from hydra._internal.config_loader_impl import ConfigLoaderImpl
+composing = ConfigLoaderImpl._load_configuration_impl
+calls = []
+def cut_short(self, *args, **kwargs):
+    calls.append(1)
+    if len(calls) == {compose}:
+        try:
+            os.kill(os.getpid(), signal.SIGINT)  # its handler raises here
+            for _ in range(10_000):
+                pass
+        except KeyboardInterrupt:
+            raise AttributeError("'NoneType' object has no attribute '_invalidate_flags_cache'")
+    return composing(self, *args, **kwargs)
+ConfigLoaderImpl._load_configuration_impl = cut_short
+sys.argv = ["uamdac", *{argv!r}]
+runpy.run_module("uamdac", run_name="__main__", alter_sys=True)
+"""
+    proc = subprocess.run([sys.executable, "-c", script], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)  # fmt: skip
+    assert proc.returncode == 130, proc.stderr
+    assert proc.stderr.splitlines() == ["uamdac: interrupted (Ctrl-C)"], proc.stderr
+    assert not [*where.rglob("*.parquet"), *where.rglob("*.png")]
+
+
 def test_an_interrupt_swallowed_by_a_garbage_collection_is_not_lost(tmp_path):
     script = f"""
 import gc, os, signal, sys

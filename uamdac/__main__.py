@@ -103,6 +103,7 @@ def mode_error(argv: list[str]) -> str | None:
 
 @hydra.main(version_base="1.3", config_path="conf", config_name="config")
 def main(cfg: DictConfig) -> object:
+    interrupts.started()  # a Ctrl-C lost while Hydra composed stops the command here
     hydra_cfg = HydraConfig.get()
     if hydra_cfg.mode == RunMode.MULTIRUN:
         from uamdac.sweep.job import run_job
@@ -132,6 +133,20 @@ def prepare(argv: list[str]) -> list[str]:
 
     parser = OverridesParser.create()
     return [defer_range(a, parser) for a in argv]
+
+
+def interrupted_first(work: Any, seen: list[int]) -> None:
+    """Call ``work``; an error it raises after a signal came (``seen``) is the interrupt,
+    unless it is uamdac's own (a sweep's :class:`SweepInterrupted` says how far it got). A
+    KeyboardInterrupt raised inside OmegaConf while Hydra composes can leave a config
+    half-updated, and OmegaConf then raises its own error in its place (an AttributeError,
+    reported as a traceback and exit 1, or as a config error and exit 2)."""
+    try:
+        work()
+    except Exception as exc:
+        if not seen or isinstance(exc, UamdacError):
+            raise
+        raise (interrupts.Terminated if seen[0] == signal.SIGTERM else KeyboardInterrupt)() from exc
 
 
 def cli() -> None:
@@ -166,7 +181,7 @@ def answer(typed: list[str], seen: list[int]) -> None:
     """Run :func:`main` (the command line ``typed``) and turn what ends it into one line and
     the exit code."""
     try:
-        main()
+        interrupted_first(main, seen)
     except (HydraException, OmegaConfBaseException) as exc:
         from uamdac.app import EXIT_BAD_INPUT
         from uamdac.compose import error_key

@@ -45,6 +45,17 @@ def while_starting(signum: int, frame: object) -> None:
     os._exit(exit_code(signum))
 
 
+def started() -> None:
+    """uamdac's own work begins (a run's or a job's task function, a sweep's ``sweep``): raise
+    the interrupt now if a signal came while Hydra composed and the interrupt was lost there.
+    Hydra's first composing (its ``get_mode``) swallows every error, and a KeyboardInterrupt
+    raised inside OmegaConf can come out as OmegaConf's own error (an ``AttributeError`` when
+    it left a config half-updated): the command then ran on as if no Ctrl-C had come."""
+    for seen in _noted:
+        if seen:
+            raise Terminated if seen[0] == signal.SIGTERM else KeyboardInterrupt
+
+
 def exit_code(signum: int) -> int:
     """The shell's exit code of a command ended by ``signum``: 128 + its number."""
     return 128 + int(signum)
@@ -67,6 +78,8 @@ not raised again; a later one raises again (the first may have been swallowed)."
 _exiting = False
 """Set by :func:`ignore_more`: the process is exiting on a signal."""
 _hooks: list[Callable[[], object]] = []
+_noted: list[list[int]] = []
+"""The signals seen by each :func:`noting` block the main thread is in (the outermost first)."""
 
 
 @contextmanager
@@ -115,9 +128,11 @@ def noting(signals: tuple[int, ...] = SIGNALS) -> Iterator[list[int]]:
         raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
 
     previous = {s: signal.signal(s, handler) for s in signals}
+    _noted.append(seen)
     try:
         yield seen
     finally:
+        _noted.remove(seen)
         for signum, before in previous.items():
             signal.signal(signum, signal.SIG_IGN if seen or _exiting else before)
 

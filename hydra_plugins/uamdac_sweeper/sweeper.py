@@ -242,6 +242,7 @@ class UamdacSweeper(Sweeper):
         from uamdac.sweep.job import write_queue
 
         assert self.config is not None and self.hydra_context is not None
+        interrupts.started()  # a Ctrl-C lost while Hydra composed: before the folder is claimed
         started = time.monotonic()
         for name in LAUNCHER_LOGGERS:
             logging.getLogger(name).setLevel(logging.INFO if self.verbose else logging.WARNING)
