@@ -197,3 +197,20 @@ def test_a_ctrl_c_while_the_command_imports_is_one_line_and_leaves_nothing(tmp_p
         time.sleep(0.05)
     assert marked(mark) == []
     assert not (tmp_path / "cut" / "results.parquet").exists()
+
+
+def test_a_worker_that_fails_before_its_job_is_quiet_once_the_sweep_has_ended(monkeypatch, capsys):
+    """A Ctrl-C as the launcher starts the workers ends the parent, which removes the
+    semaphores a forked worker is still unpickling: its FileNotFoundError is the sweep's end,
+    not an error to print after the sweep's last line. While the parent runs, it is printed."""
+    ended = subprocess.Popen([sys.executable, "-c", "pass"])
+    ended.wait()
+    for parent, shown in ((ended.pid, False), (os.getpid(), True)):
+        monkeypatch.setenv(warm.SERVER, str(parent))
+        monkeypatch.setattr(warm, "PARENT_GRACE", 0.05)
+        try:
+            raise FileNotFoundError(2, "No such file or directory")
+        except FileNotFoundError:
+            warm.quiet_after_the_sweep(*sys.exc_info())
+        err = capsys.readouterr().err
+        assert ("Traceback" in err and "FileNotFoundError" in err) is shown, err

@@ -40,8 +40,11 @@ import gc
 import json
 import os
 import signal
+import sys
+import time
 from collections.abc import Iterator, Sequence
 from pathlib import Path
+from typing import Any
 
 from uamdac.sweep import RECORD, STATE
 
@@ -83,6 +86,28 @@ OTHER_MODES = ("-cn", "--config-name", "-cp", "--config-path", "-cd", "--config-
                "-h", "--hydra-help", "--info", "-i", "--cfg", "-c", "-sc",
                "--shell-completion", "--experimental-rerun")  # fmt: skip
 
+PARENT_GRACE = 1.0
+"""Seconds a worker that failed before its job waits for the sweep's parent to end."""
+
+
+def quiet_after_the_sweep(kind: type[BaseException], value: BaseException, tb: Any) -> None:
+    """``sys.excepthook`` of the server and of the workers it forks, for an error before a job
+    (multiprocessing prints it as the worker ends): none when the sweep's parent has ended, or
+    ends within :data:`PARENT_GRACE` seconds. A Ctrl-C that lands as the launcher starts the
+    workers ends the parent, which removes the semaphores a worker is still unpickling
+    (``SemLock._rebuild``: a ``FileNotFoundError`` traceback after the sweep's last line); an
+    error while the sweep goes on is printed as Python would."""
+    from uamdac.sweep.folders import alive
+
+    parent = os.environ.get(SERVER, "")
+    deadline = time.monotonic() + PARENT_GRACE
+    while parent.isdigit() and alive(int(parent)) and time.monotonic() < deadline:
+        time.sleep(0.02)
+    if parent.isdigit() and not alive(int(parent)):
+        return
+    sys.__excepthook__(kind, value, tb)
+
+
 _started: list[int] = []
 _used: list[bool] = []
 
@@ -98,6 +123,7 @@ if os.environ.pop(IMPORTING, None) == "1":
     # every object frozen its teardown takes 0.05 s, not 0.25 s, and it holds the parent's
     # stdout until it has ended (``python -m uamdac -m … | tee`` waits for it)
     atexit.register(gc.freeze)
+    sys.excepthook = quiet_after_the_sweep  # what a worker it forks raises before its job
 
 
 def forked() -> bool:
