@@ -6,6 +6,7 @@ import gc
 import os
 import signal
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -135,7 +136,7 @@ def prepare(argv: list[str]) -> list[str]:
     return [defer_range(a, parser) for a in argv]
 
 
-def interrupted_first(work: Any, seen: list[int]) -> None:
+def interrupted_first(work: Callable[[], object], seen: list[int]) -> None:
     """Call ``work``; an error it raises after a signal came (``seen``) is the interrupt,
     unless it is uamdac's own (a sweep's :class:`SweepInterrupted` says how far it got). A
     KeyboardInterrupt raised inside OmegaConf while Hydra composes can leave a config

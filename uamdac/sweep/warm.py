@@ -164,8 +164,9 @@ def ended_ok(folder: Path) -> bool:
 
 
 def wanted(argv: Sequence[str]) -> bool:
-    """A multirun on the default launcher into a new folder, as typed (before
-    :func:`uamdac.__main__.prepare`); ``UAMDAC_WARM=0`` turns the warm-up off."""
+    """A multirun on the default launcher into a new folder or one with runs left
+    (:func:`resumed`), as typed (before :func:`uamdac.__main__.prepare`); ``UAMDAC_WARM=0``
+    turns the warm-up off."""
     multirun = any(a in ("-m", "--multirun") for a in argv)
     return (
         multirun
