@@ -147,7 +147,7 @@ def interrupted_first(work: Callable[[], object], seen: list[int]) -> None:
     except Exception as exc:
         if not seen or isinstance(exc, UamdacError):
             raise
-        raise (interrupts.Terminated if seen[0] == signal.SIGTERM else KeyboardInterrupt)() from exc
+        raise interrupts.interrupt(seen[0]) from exc
 
 
 def cli() -> None:

@@ -53,7 +53,12 @@ def started() -> None:
     it left a config half-updated): the command then ran on as if no Ctrl-C had come."""
     for seen in _noted:
         if seen:
-            raise Terminated if seen[0] == signal.SIGTERM else KeyboardInterrupt
+            raise interrupt(seen[0])
+
+
+def interrupt(signum: int) -> KeyboardInterrupt:
+    """The exception a signal raises: :class:`Terminated` for SIGTERM, else KeyboardInterrupt."""
+    return Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
 
 
 def exit_code(signum: int) -> int:
@@ -125,7 +130,7 @@ def noting(signals: tuple[int, ...] = SIGNALS) -> Iterator[list[int]]:
         for console in logging.getLogger().handlers:
             if type(console) is logging.StreamHandler:
                 console.setLevel(logging.CRITICAL + 1)
-        raise Terminated if signum == signal.SIGTERM else KeyboardInterrupt
+        raise interrupt(signum)
 
     previous = {s: signal.signal(s, handler) for s in signals}
     _noted.append(seen)

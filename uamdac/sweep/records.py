@@ -20,14 +20,13 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from omegaconf import DictConfig
-
 from uamdac import provenance
 from uamdac.errors import one_line
 from uamdac.sweep import RECORD
 
 if TYPE_CHECKING:
     import pandas as pd
+    from omegaconf import DictConfig
 
 STATUSES = ("ok", "skipped", "failed")
 

@@ -46,7 +46,7 @@ from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
-from uamdac.sweep import RECORD, STATE
+from uamdac.sweep import STATE
 
 RUN_STACK = (
     "uamdac.__main__",
@@ -148,19 +148,14 @@ def ended_ok(folder: Path) -> bool:
     counts as ended (the sweeper names what is wrong with it). Whether each run is complete
     for the grid typed now (the same config, intact files) is the sweeper's to decide; this
     only tells a resume with runs left from one that may have none."""
+    from uamdac.sweep.records import read_record
+
     try:
         names = json.loads((folder / STATE).read_text(encoding="utf-8"))["folders"]
         listed = [folder / name for name in names if isinstance(name, str)]
     except (OSError, ValueError, KeyError, TypeError):
         return True
-    for run in listed:
-        try:
-            record = json.loads((run / RECORD).read_text(encoding="utf-8"))
-        except (OSError, ValueError):
-            return False
-        if not isinstance(record, dict) or record.get("status") != "ok":
-            return False
-    return True
+    return all((read_record(run) or {}).get("status") == "ok" for run in listed)
 
 
 def wanted(argv: Sequence[str]) -> bool:
