@@ -26,11 +26,22 @@ from uamdac.fly.__main__ import main
 from uamdac.fly.extra import BlueSkyMissing, require_bluesky
 from uamdac.fly.geometry import build_track, plan_flights
 from uamdac.fly.lanes import assign_lanes
-from uamdac.fly.run import fly, geometry_of, parse_window, read_run
+from uamdac.fly.run import _commands, fly, geometry_of, parse_window, read_run
 from uamdac.fly.vertisim import COLUMNS, flight_schedule
 from uamdac.network import haversine_km
 
 RUN = ["policy.names=[dynamic,greedy]"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_navigation_cache(tmp_path_factory):
+    """The module's flights share one BlueSky navigation cache (``UAMDAC_CACHE_DIR``, as
+    docs/fly.md advises for flying many runs): in each flight's own working folder BlueSky
+    would build it again from its text files, 10 to 20 s a flight on this machine. The
+    subprocess test below gives its own."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("UAMDAC_CACHE_DIR", str(tmp_path_factory.mktemp("uamdac-cache")))
+        yield
 
 
 @pytest.fixture(scope="module")
@@ -292,6 +303,30 @@ def test_the_scenario_file_loads_in_bluesky_with_its_settings(run, tmp_path):
     assert bs.traf.tas[0] == pytest.approx(240 / 3.6, rel=1e-3)  # cruise as a true airspeed
     assert bs.traf.alt[0] == pytest.approx(config.airspace.altitude_ft * 0.3048)
     bs.sim.reset()
+
+
+@pytest.mark.slow
+def test_a_scenario_of_the_same_commands_is_flown_once_and_as_flying_it_again_gives(run, tmp_path):
+    pytest.importorskip("bluesky.simulation")
+    config, schedule = run
+    both = fly(config, schedule, tmp_path / "both", ["dynamic"], None, "07:30-07:40")
+    first, second = both.scenarios.values()  # as_scheduled, flush_enforced: the flush rule kept
+    assert first != second and _commands(first) == _commands(second)  # only the titles differ
+    summary = both.summary.set_index("mode")
+    assert summary.loc["as_scheduled", "wall_seconds"] > 0
+    assert summary.loc["flush_enforced", "wall_seconds"] == 0  # not flown again
+    alone = fly(config, schedule, tmp_path / "alone", ["dynamic"], ["flush_enforced"],
+                "07:30-07:40")  # fmt: skip
+    assert alone.summary["wall_seconds"].iloc[0] > 0  # flown
+    for table in ("flown", "conflicts", "lanes"):
+        reused = getattr(both, table)
+        reused = reused[reused["mode"] == "flush_enforced"].reset_index(drop=True)
+        pd.testing.assert_frame_equal(reused, getattr(alone, table))
+    assert summary.loc["flush_enforced", "flights"] > 20  # a real stretch of the peak
+    kept = ["flights", "arrived", "losses", "mean_delay_s", "max_delay_s"]
+    assert (alone.summary[kept].iloc[0] == summary.loc["flush_enforced", kept]).all()
+    pd.testing.assert_frame_equal(both.samples[("flush_enforced", "dynamic")],
+                                  alone.samples[("flush_enforced", "dynamic")])  # fmt: skip
 
 
 @pytest.mark.slow

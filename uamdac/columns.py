@@ -470,7 +470,12 @@ COLUMNS: dict[str, Column] = {
     "reversals": Column(_FS, "count", "lane reversals in the window's slots."),
     "mean_delay_s": Column(_FS, "s", "mean of delay_s."),
     "max_delay_s": Column(_FS, "s", "largest absolute delay_s."),
-    "wall_seconds": Column(_FS, "s", "wall time BlueSky took to fly the scenario."),
+    "wall_seconds": Column(
+        _FS,
+        "s",
+        "wall time BlueSky took to fly the scenario; 0 where "
+        "an earlier row's scenario had the same commands (flown once).",
+    ),
 }
 """Column name -> the tables that hold it, its unit and its meaning."""
 

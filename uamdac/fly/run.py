@@ -8,6 +8,7 @@ BlueSky → the tables (docs/fly.md).
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +23,7 @@ from uamdac.files import safe_name, write_parquet
 from uamdac.fly.geometry import Track, build_track, plan_flights
 from uamdac.fly.lanes import STATES, assign_lanes
 from uamdac.fly.scenario import write_scenario
+from uamdac.fly.simulate import Flown
 from uamdac.network import Network
 from uamdac.solve.rules import LaneRules
 
@@ -146,13 +148,23 @@ def fly(
     tracks = {c.name: build_track(network, c, config.airspace) for c in corridors}
     out = FlyTables(pd.DataFrame(), pd.DataFrame(), pd.DataFrame(), pd.DataFrame(), tracks=tracks)
     parts: dict[str, list] = {"lanes": [], "flown": [], "conflicts": [], "summary": []}
+    flights: dict[str, tuple[Flown, str]] = {}  # a scenario's commands -> what flew them
     for mode in modes:
         for policy in policies:
             mine = schedule[(schedule["mode"] == mode) & (schedule["policy"] == policy)]
             lanes, plan, counts = _plan(mode, policy, mine, config, horizon, corridors, tracks,
                                         window_minutes)  # fmt: skip
-            name, flown, origin = _fly_plan(mode, policy, plan, config, workdir, window_minutes)
-            out.scenarios[name] = (workdir / "scenario" / name).read_text()
+            name, origin = _write_plan(mode, policy, plan, config, workdir, window_minutes)
+            text = (workdir / "scenario" / name).read_text()
+            out.scenarios[name] = text
+            commands = _commands(text)
+            if commands in flights:  # the same commands flown before: BlueSky flies them alike
+                flown, first = flights[commands]
+                flown = dataclasses.replace(flown, wall_seconds=0.0)  # its time is first's
+                log.info("%s (%s): the same scenario as %s, flown once", policy, mode, first)
+            else:
+                flown = _fly_plan(mode, policy, plan, workdir, name, origin)
+                flights[commands] = (flown, f"{policy} ({mode})")
             table = _flown_table(mode, policy, plan, flown, origin)
             losses = _conflict_table(mode, policy, plan, flown, origin, tracks)
             parts["lanes"].append(lanes)
@@ -191,11 +203,9 @@ def _plan(mode, policy, mine, config, horizon, corridors, tracks, window):
     return pd.concat(lanes, ignore_index=True), plan, (early, reversals)
 
 
-def _fly_plan(mode, policy, plan, config, workdir, window):
-    """Write the plan's scenario into BlueSky's scenario folder and fly it; return the file's
-    name, what BlueSky flew, and the clock minute of the scenario's time 0."""
-    from uamdac.fly.simulate import fly as simulate
-
+def _write_plan(mode, policy, plan, config, workdir, window):
+    """Write the plan's scenario into BlueSky's scenario folder; return the file's name and the
+    clock minute of the scenario's time 0."""
     start, end = window
     origin = float(np.floor(plan["planned_entry_minute"].min())) if len(plan) else start
     name = f"fly_{safe_name(mode)}_{safe_name(policy)}.scn"
@@ -203,13 +213,27 @@ def _fly_plan(mode, policy, plan, config, workdir, window):
     path.parent.mkdir(parents=True, exist_ok=True)
     title = f"{policy} ({mode}), {config.network.name}, {_hhmm(start)}-{_hhmm(end)}"
     write_scenario(path, plan, origin, config.airspace, config.dispatch.cruise_kmh, title)
+    return name, origin
+
+
+def _commands(scenario: str) -> str:
+    """What BlueSky reads of a scenario file: its lines but the comments (the title names the
+    mode and policy). Two plans of the same commands are one flight: a schedule the flush rule
+    leaves as it is (the dynamic plan's, a fixed split's) is the same in both modes."""
+    return "\n".join(line for line in scenario.splitlines() if not line.lstrip().startswith("#"))
+
+
+def _fly_plan(mode, policy, plan, workdir, name, origin) -> Flown:
+    """Fly the scenario ``name`` the plan's :func:`_write_plan` wrote: what BlueSky flew."""
+    from uamdac.fly.simulate import fly as simulate
+
     last_exit = float(plan["planned_exit_minute"].max()) if len(plan) else origin
     flown = simulate(
-        path, len(plan), (last_exit - origin) * 60.0 + 120.0,
+        workdir / "scenario" / name, len(plan), (last_exit - origin) * 60.0 + 120.0,
         plan[["entry_lat", "entry_lon", "exit_lat", "exit_lon"]].to_numpy(), workdir,
     )  # fmt: skip
     log.info("flew %s (%s): %d aircraft in %.1f s", policy, mode, len(plan), flown.wall_seconds)
-    return name, flown, origin
+    return flown
 
 
 def _hhmm(minute: float) -> str:
